@@ -121,10 +121,10 @@ def _as_dict(r) -> dict:
 def make_methods(df: np.ndarray, names=None) -> dict:
     """name -> (run() -> result, settings, steps per call, description)."""
     import govjax
-    from govjax import simulator as sm
-    from govjax.batch import simulate_batch
-    from govjax.parallel import simulate_time_parallel
-    from govjax.sensitivity import gradients
+    from govjax.sim import scan as sm
+    from govjax.sim.batch import simulate_batch
+    from govjax.sim.parallel import simulate_time_parallel
+    from govjax.sim.sensitivity import gradients
 
     import yardstick
 
@@ -329,7 +329,7 @@ def gradient_agreement(times: dict) -> dict:
 
 def long_run(repeats: int) -> dict:
     import govjax
-    from govjax.parallel import simulate_time_parallel
+    from govjax.sim.parallel import simulate_time_parallel
 
     df = measured_week()
     n_steps = (df.size - 1) * STEPS_PER_S
@@ -373,7 +373,7 @@ def long_run(repeats: int) -> dict:
 def one_scaling(kind: str, days: float, n_settings: int, df_file: str) -> dict:
     df = np.load(df_file)
     import govjax
-    from govjax.batch import simulate_batch
+    from govjax.sim.batch import simulate_batch
 
     import yardstick
 
@@ -401,7 +401,7 @@ def one_scaling(kind: str, days: float, n_settings: int, df_file: str) -> dict:
 def one_sharding(n_settings: int, hours: float, repeats: int) -> dict:
     import jax
 
-    from govjax.batch import simulate_batch
+    from govjax.sim.batch import simulate_batch
 
     df = measured_week()[: int(hours * 3600) + 1]
     sets = sweep_settings(n_settings)
@@ -438,7 +438,7 @@ FLAG_RUNS = {
 def one_flag_run(hours: float, repeats: int) -> dict:
     """This process's XLA_FLAGS: single setting and batch of 64, and their distance."""
     import govjax
-    from govjax.batch import simulate_batch
+    from govjax.sim.batch import simulate_batch
 
     df = measured_week()[: int(hours * 3600) + 1]
     sets = sweep_settings(BATCH)

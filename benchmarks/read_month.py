@@ -104,7 +104,7 @@ def write_month(folder: Path, days: int = 31) -> int:
 READ = r"""
 import json, resource, sys, time
 t0 = time.perf_counter()
-from govjax.readers import read_frequency
+from govjax.data.readers import read_frequency
 t1 = time.perf_counter()
 rec = read_frequency(sys.argv[1])
 t2 = time.perf_counter()

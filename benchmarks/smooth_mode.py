@@ -41,7 +41,7 @@ def child(case: str, days: float, repeats: int) -> dict:
     sys.path.insert(0, ROOT)
     import govjax
     from govjax import GovernorParams, data
-    from govjax.sensitivity import gradients
+    from govjax.sim.sensitivity import gradients
 
     rec = data.synthetic_nordic(days=days)
     df, scan_interp, _ = data.input_for_scan(rec, "linear")

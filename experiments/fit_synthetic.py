@@ -1,4 +1,4 @@
-"""Regenerate govjax/resources/nordic_synthetic.json from the shared measured week.
+"""Regenerate govjax/data/resources/nordic_synthetic.json from the shared measured week.
 
     PYTHONPATH=. python experiments/fit_synthetic.py [--path CSV] [--dry-run]
 
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from govjax import data
 
-OUT = Path(__file__).resolve().parents[1] / "govjax" / "resources" / data.RESOURCE
+OUT = Path(__file__).resolve().parents[1] / "govjax" / "data" / "resources" / data.RESOURCE
 
 
 def main(argv=None) -> int:

@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 
 import govjax  # noqa: E402
 from govjax import data, reproduce  # noqa: E402
-from govjax.cli import _jsonable  # noqa: E402
+from govjax._json import jsonable as _jsonable  # noqa: E402
 
 
 def main(argv=None):

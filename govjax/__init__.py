@@ -12,9 +12,9 @@ import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 
-from .governor import DEFAULT_SETTINGS, GovernorParams, Mechanics  # noqa: E402
-from .grid import GridParams  # noqa: E402
-from .simulator import Numerics, SimResult, simulate, simulate_traced  # noqa: E402
+from .model.governor import DEFAULT_SETTINGS, GovernorParams, Mechanics  # noqa: E402
+from .model.grid import GridParams  # noqa: E402
+from .sim.scan import Numerics, SimResult, simulate, simulate_traced  # noqa: E402
 
 __all__ = [
     "DEFAULT_SETTINGS", "GovernorParams", "Mechanics", "GridParams", "Numerics", "SimResult",

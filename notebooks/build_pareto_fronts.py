@@ -199,7 +199,9 @@ front than the week's above. The figures are not the week's.
 """)
 
 code("""
-from govjax import Numerics, pareto, tune
+from govjax import Numerics
+from govjax.analysis import pareto
+from govjax.analysis import tune
 from govjax.data import synthetic_nordic
 
 rec = synthetic_nordic(days=0.25, seed=7)

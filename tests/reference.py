@@ -1,6 +1,6 @@
-"""An independent plain-Python implementation of MODEL.md, for checking the JAX scans.
+"""An independent plain-Python implementation of docs/model.md, for checking the JAX scans.
 
-Written from MODEL.md's equations, not from govjax's step functions: one loop over
+Written from docs/model.md's equations, not from govjax's step functions: one loop over
 integration steps with Python floats, storing nothing but the running sums.
 """
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from govjax import GovernorParams, Numerics, simulate
-from govjax import batch as bt
-from govjax import simulator as sm
+from govjax.sim import batch as bt
+from govjax.sim import scan as sm
 
 from test_simulator import random_frequency
 

@@ -489,7 +489,7 @@ def test_synthetic_drives_the_governor_like_the_week(shared_week):
     """Calibration check through the governor: the default governor's guide-vane distance over
     the synthetic week is within 10 % of the measured (change-point) week's (measured: 61.9 vs
     63.8 strokes, open loop, dt 0.01 s, GVO at 0.2 s)."""
-    from govjax import simulator
+    from govjax.sim import scan as simulator
 
     out = []
     for rec in (shared_week, data.synthetic_nordic(days=7)):

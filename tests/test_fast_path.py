@@ -9,7 +9,7 @@ import pytest
 import govjax  # noqa: F401
 import jax
 from govjax import GovernorParams, Mechanics, Numerics
-from govjax import simulator as sm
+from govjax.sim import scan as sm
 
 from test_simulator import random_frequency
 

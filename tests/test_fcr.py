@@ -9,9 +9,12 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from govjax.cli import main as cli_main
+
 import govjax
-from govjax import fcr, formulas
-from govjax.governor import GovernorParams as P, Mechanics
+from govjax.analysis import fcr
+from govjax.paper import formulas
+from govjax.model.governor import GovernorParams as P, Mechanics
 
 NO_BACKLASH = Mechanics(by=0.0)
 W = fcr.frequency_grid(400)
@@ -276,7 +279,7 @@ def test_fcr_margins_smooth_is_a_lower_bound():
 # ----------------------------------------------------------------------------- CLI
 def test_cli_json_and_plot(tmp_path, capsys):
     out = tmp_path / "fcr.png"
-    assert fcr.main(["--kp", "5", "--ki", str(10 / 12), "--json", "--plot", str(out)]) == 0
+    assert cli_main(["fcr", "--kp", "5", "--ki", str(10 / 12), "--json", "--plot", str(out)]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["product"] == "fcr-n" and res["files"] == [str(out)]
     ids = {(r["id"], r["basis"]) for r in res["requirements"]}
@@ -292,10 +295,12 @@ def test_cli_register_and_table(capsys):
 
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="command")
-    fcr.register(sub, lambda p: p.add_argument("--json", action="store_true"))
+    from govjax.cli import fcr as fcr_cli
+
+    fcr_cli.register(sub, lambda p: p.add_argument("--json", action="store_true"))
     args = ap.parse_args(["fcr", "--product", "fcr-d-up", "--kp", "3", "--ki", "2"])
     res = args.func(args)
     text = capsys.readouterr().out
     assert "Req. 2" in text and "Req. 4" in text and "FAIL" in text
     assert res["product"] == "fcr-d-up" and res["passed"] is False
-    assert fcr.main(["--bp", "-1"]) == 2
+    assert cli_main(["fcr", "--bp", "-1"]) == 2

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from govjax import formulas as F
+from govjax.paper import formulas as F
 from govjax import paper
-from govjax.reproduce import _formula_columns
+from govjax.paper.reproduce import _formula_columns
 
 
 def test_default_distances_in_strokes():

@@ -9,9 +9,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from govjax import cli, gvo, simulator
+from govjax import cli
+
+from govjax.analysis import gvo
+
+from govjax.sim import scan as simulator
 from govjax.data import DataError, FrequencyRecord, synthetic_nordic
-from govjax.metrics import movements_numpy
+from govjax.sim.indicators import movements_numpy
 
 T0 = pd.Timestamp("2015-01-01", tz="UTC")
 
@@ -86,7 +90,7 @@ def measured_pair(tmp_path_factory):
 
 def test_compare_recovers_its_own_simulation(measured_pair):
     fp, gp = measured_pair
-    from govjax.readers import read_frequency
+    from govjax.data.readers import read_frequency
 
     c = gvo.compare(gvo.read_gvo(gp), read_frequency(fp))
     assert c["correlation"] > 0.999

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from govjax import GovernorParams, Numerics, simulate
-from govjax.parallel import chunk_layout, simulate_time_parallel
+from govjax.sim.parallel import chunk_layout, simulate_time_parallel
 
 from test_simulator import random_frequency
 
@@ -63,8 +63,8 @@ SHARDED = textwrap.dedent("""
     import numpy as np
     import govjax, jax
     from govjax import GovernorParams as P
-    from govjax.batch import simulate_batch
-    from govjax.parallel import simulate_time_parallel
+    from govjax.sim.batch import simulate_batch
+    from govjax.sim.parallel import simulate_time_parallel
     assert len(jax.devices()) == 2, jax.devices()
     rng = np.random.default_rng(0)
     t = np.arange(1801.0)

@@ -11,8 +11,8 @@ import pytest
 
 import govjax
 from govjax import GovernorParams as P, Numerics
-from govjax import pareto as PT
-from govjax import tune as T
+from govjax.analysis import pareto as PT
+from govjax.analysis import tune as T
 from govjax.cli import main
 from govjax.data import synthetic_nordic
 
@@ -62,7 +62,7 @@ def test_front_points_are_feasible_non_dominated_and_exact(small):
     assert p["distance_pu"] == pytest.approx(r.distance_pu, rel=1e-9)
     assert p["freq_std_hz"] == pytest.approx(r.freq_std_hz, rel=1e-9)
     assert p["movements"] == r.movements
-    from govjax import formulas
+    from govjax.paper import formulas
 
     assert p["response_time_s"] == pytest.approx(formulas.response_time(
         p["settings"]["kp"], p["settings"]["ki"]))
@@ -108,7 +108,9 @@ def test_nsga2_baseline_respects_its_budget(small):
 def test_plot_is_written(small, tmp_path):
     _, _, res = small
     out = tmp_path / "front.png"
-    PT.plot(res, str(out))
+    from govjax.report.figures import pareto_front
+
+    pareto_front(res, str(out))
     assert out.stat().st_size > 20_000
 
 

@@ -15,10 +15,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from govjax import readers
+from govjax.data import readers
 from govjax.data import DataError, FrequencyRecord
-from govjax.readers import read_frequency
-from govjax.segments import SegmentedRecord
+from govjax.data.readers import read_frequency
+from govjax.sim.segments import SegmentedRecord
 
 HEL = "Europe/Helsinki"
 

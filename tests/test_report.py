@@ -58,7 +58,7 @@ def test_report_markdown_with_pngs_on_the_synthetic_record(tmp_path, capsys):
     md = (out / "report.md").read_text()
     assert "![Table 4](report_table4.png)" in md
     # the tuner is installed: the report traces a (quick) front itself
-    assert "no tuner" not in md and "govjax.tune.report_front" in md
+    assert "no tuner" not in md and "the tuner's front of this record" in md
     assert "synthetic" in md
 
 

@@ -1,7 +1,7 @@
 """Exact mode against the paper's simulated Tables 3 and 4, on the measured week.
 
 The shared week (Statnett, 2015-01-01..07) is not the paper's month (Finland, December 2012):
-only the relative columns are compared, as MODEL.md advises. Default numerics: dt 0.01 s,
+only the relative columns are compared, as docs/model.md advises. Default numerics: dt 0.01 s,
 GVO counted at 0.2 s, threshold 1e-4 pu, input interpolated between the data's change points
 (the values are held ~10 s). Tolerances are the issue's: Table 3 distance within 8 % of the
 paper's value, Table 4 distance within 6 percentage points, frequency std within 3 points.
@@ -12,8 +12,8 @@ import pytest
 
 from govjax import paper
 from govjax.data import input_for_scan
-from govjax.reproduce import REPRODUCE_NUMERICS, reproduce_table
-from govjax.simulator import simulate
+from govjax.paper.reproduce import REPRODUCE_NUMERICS, reproduce_table
+from govjax.sim.scan import simulate
 
 
 @pytest.fixture(scope="module")

@@ -7,10 +7,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from govjax import cli, simulator
+from govjax import cli
+
+from govjax.sim import scan as simulator
 from govjax.data import DataError, FrequencyRecord, synthetic_nordic
-from govjax.readers import read_frequency
-from govjax.segments import (SegmentedRecord, inputs_for_scan, merge_moments, simulate_dfs,
+from govjax.data.readers import read_frequency
+from govjax.sim.segments import (SegmentedRecord, inputs_for_scan, merge_moments, simulate_dfs,
                              simulate_segments)
 
 T0 = pd.Timestamp("2015-01-01", tz="UTC")

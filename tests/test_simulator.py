@@ -7,7 +7,7 @@ import pytest
 
 import govjax
 from govjax import GovernorParams, Numerics
-from govjax.simulator import simulate, simulate_traced, make_config, trace
+from govjax.sim.scan import simulate, simulate_traced, make_config, trace
 
 from reference import simulate_reference
 

@@ -9,9 +9,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import govjax
-from govjax import GovernorParams, Numerics, filters
-from govjax.sensitivity import WRT, gradients
-from govjax.simulator import make_config, simulate_traced
+from govjax import GovernorParams, Numerics
+from govjax.model import filters
+from govjax.sim.sensitivity import WRT, gradients
+from govjax.sim.scan import make_config, simulate_traced
 
 from test_simulator import random_frequency
 
@@ -109,7 +110,7 @@ def test_forward_and_reverse_mode_agree(hour):
 
 
 def test_no_recompilation_on_new_parameter_values(hour):
-    from govjax import sensitivity
+    from govjax.sim import sensitivity
 
     gradients(hour[:600], GovernorParams(kp=1.5))
     before = sensitivity._value_and_jacobian._cache_size()

@@ -10,8 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from govjax import GovernorParams as P, Mechanics, Numerics, formulas as F
-from govjax import tune as T
+from govjax import GovernorParams as P, Mechanics, Numerics
+
+from govjax.paper import formulas as F
+from govjax.analysis import tune as T
 from govjax.cli import main
 
 NU = Numerics(dt=0.05)

@@ -1,0 +1,299 @@
+"""Measured guide-vane opening (GVO): movement indicators and comparison with a simulation.
+
+- :func:`read_gvo` reads a plant's logged GVO (any layout :mod:`govjax.readers` reads: CSV,
+  Parquet, folders, archives; a time column and an opening column) into a :class:`GVORecord`
+  in per unit of full stroke. Units: ``pu`` (0..1 of stroke), ``percent`` (0..100), or any
+  unit with ``stroke=`` full stroke in it (e.g. mm); ``auto`` takes percent when the values
+  exceed 1.5, else pu (reported). Cleaning as for frequency (order, duplicates, spikes
+  outside -5..105 % of stroke, gaps interpolated up to ``max_gap_s``, longer ones split).
+- :func:`movement_runs`, :func:`movements`, :func:`threshold_sweep`: the movement distance and
+  amount of docs/model.md (a movement is a run of samples moving one way without stopping; one
+  shorter than the threshold is noise, left out of both), vectorised, equal to
+  :func:`govjax.metrics.movements_numpy`; the sweep over thresholds is paper Figure 5. The
+  indicators depend on the sampling step: every result says which.
+- :func:`compare` simulates the governor driven by the measured frequency over the interval
+  of a measured GVO and puts them side by side (paper Figure 4). The simulated GVO is a
+  deviation from the operating point, the measured one an absolute opening: both are shown
+  and compared as deviations from their own mean over the interval.
+"""
+
+from __future__ import annotations
+
+from .._json import jsonable
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import numpy as np
+import pandas as pd
+
+from ..data.records import DataError
+from ..sim.indicators import STOP_TOL
+
+GVO_UNITS = ("auto", "pu", "percent")
+GVO_BAND_PU = (-0.05, 1.05)
+"""Plausible band of an absolute opening [pu of stroke]; outside, a sample is a spike."""
+GVO_NAMES = ("gvo", "guide_vane", "guidevane", "opening", "gv", "servo", "stroke", "wicket",
+             "position")
+PAPER_THRESHOLD = 1e-4
+"""The threshold the paper uses for measured GVO [pu] (docs/model.md)."""
+DEFAULT_THRESHOLDS = tuple([0.0] + list(np.round(np.geomspace(1e-6, 1e-2, 25), 12)))
+
+
+# ============================================================================ the record
+@dataclass(frozen=True, eq=False)
+class GVORecord:
+    """Guide-vane opening [pu of stroke] on a uniform grid: ``y`` (no NaN), one sample every
+    ``interval_s`` from ``start`` (UTC, or None); ``segments`` when long gaps split it."""
+
+    y: np.ndarray
+    interval_s: float
+    start: Optional[pd.Timestamp] = None
+    source: str = ""
+    report: dict = field(default_factory=dict)
+    segments: tuple = ()
+
+    def __post_init__(self):
+        y = np.array(self.y, np.float64).reshape(-1)
+        if y.size == 0 or not np.all(np.isfinite(y)):
+            raise DataError("a GVO record needs finite samples (NaN are gaps: read it with "
+                            "read_gvo)")
+        y.setflags(write=False)
+        object.__setattr__(self, "y", y)
+
+    @property
+    def n(self) -> int:
+        return int(self.y.size)
+
+    @property
+    def duration_s(self) -> float:
+        return self.n * self.interval_s
+
+    @property
+    def end(self):
+        return None if self.start is None else self.start + pd.Timedelta(
+            seconds=self.duration_s)
+
+    def time_s(self) -> np.ndarray:
+        return np.arange(self.n) * self.interval_s
+
+
+def _detect_gvo(v: np.ndarray):
+    p99 = float(np.percentile(np.abs(v), 99)) if v.size else 0.0
+    if p99 > 1.5:
+        return "percent", f"99 % of |values| <= {p99:.3g} (> 1.5): percent of stroke"
+    return "pu", f"99 % of |values| <= {p99:.3g} (<= 1.5): per unit of stroke"
+
+
+def _quantity(stroke: Optional[float]):
+    from ..data.readers import Quantity
+
+    def convert(v, unit):
+        if stroke is not None:
+            return v / stroke
+        return v / 100.0 if unit == "percent" else v
+
+    hint = "unit='pu' or 'percent', or stroke= (--stroke) for other units"
+    return Quantity("GVO", "pu", _detect_gvo, convert, hint)
+
+
+def read_gvo(source, *, column: Optional[str] = None, time_column: Optional[str] = None,
+             unit: str = "auto", stroke: Optional[float] = None, max_gap_s: float = 10.0,
+             long_gaps: str = "split", band=GVO_BAND_PU, start=None, end=None,
+             **kw) -> GVORecord:
+    """Read a measured guide-vane opening (see the module docstring). ``column``: the GVO
+    column (default: a name with gvo/opening/guide vane/servo/stroke..., else detected);
+    ``stroke``: full stroke in the file's unit (values are divided by it). Long gaps split
+    the record: ``GVORecord.segments`` holds the parts (the indicators are summed over
+    them)."""
+    from ..data import readers
+
+    u = str(unit or "auto").lower()
+    if stroke is not None:
+        if not (stroke > 0):
+            raise DataError(f"stroke={stroke} must be > 0 (full stroke in the file's unit)")
+        u = f"stroke={stroke:g}"
+    elif u not in GVO_UNITS:
+        raise DataError(f"unit={unit!r} is not known for a GVO: use 'auto', 'pu' or 'percent' "
+                        "(or stroke= for another unit)")
+    if column is None:
+        names = readers.header_names(source)
+        for key in GVO_NAMES:
+            hits = [n for n in names if key in str(n).lower().replace(" ", "_")]
+            if hits:
+                column = hits[0]
+                break
+    q = _quantity(stroke)
+    segs, rep, src = readers.read_series(source, q, band=band, column=column,
+                                         time_column=time_column,
+                                         unit=u if stroke is None else "given",
+                                         max_gap_s=max_gap_s, long_gaps=long_gaps, start=start,
+                                         end=end, **kw)
+    if stroke is not None:
+        rep["unit"] = dict(unit=f"values / {stroke:g} (full stroke)", how="given")
+    rep = jsonable(rep)
+    src = src.replace("measured (", "measured GVO (", 1)
+    parts = tuple(GVORecord(x, iv, t, src, rep) for x, iv, t in segs)
+    if len(parts) == 1:
+        return parts[0]
+    y = np.concatenate([p.y for p in parts])
+    return GVORecord(y, parts[0].interval_s, parts[0].start, src, rep, parts)
+
+
+# ============================================================================ indicators
+def movement_runs(y, stop_tol: float = STOP_TOL) -> np.ndarray:
+    """Distances [pu] of the movements of a sampled GVO: maximal runs of steps that move one
+    way without stopping (|dy| <= stop_tol is a stop)."""
+    y = np.asarray(y, np.float64)
+    if y.size < 2:
+        return np.zeros(0)
+    dy = np.diff(y)
+    ady = np.abs(dy)
+    s = np.where(ady > stop_tol, np.sign(dy), 0.0)
+    chg = np.empty(s.size, bool)
+    chg[0] = True
+    chg[1:] = s[1:] != s[:-1]
+    starts = np.flatnonzero(chg)
+    sums = np.add.reduceat(np.where(s != 0, ady, 0.0), starts)
+    return sums[s[starts] != 0]
+
+
+def _runs_of(y_or_rec, stop_tol):
+    if isinstance(y_or_rec, GVORecord):
+        parts = y_or_rec.segments or (y_or_rec,)
+        return np.concatenate([movement_runs(p.y, stop_tol) for p in parts])
+    return movement_runs(y_or_rec, stop_tol)
+
+
+def movements(y, threshold: float = 0.0, stop_tol: float = STOP_TOL) -> tuple[int, float]:
+    """(amount, distance [pu]) with movements shorter than ``threshold`` left out of both
+    (as :func:`govjax.metrics.movements_numpy`). ``y``: an array or a GVORecord (summed over
+    its segments)."""
+    runs = _runs_of(y, stop_tol)
+    keep = runs >= threshold
+    return int(keep.sum()), float(runs[keep].sum())
+
+
+def threshold_sweep(y, thresholds: Sequence[float] = DEFAULT_THRESHOLDS,
+                    stop_tol: float = STOP_TOL) -> dict:
+    """Movement amount and distance for each threshold (paper Figure 5)."""
+    runs = np.sort(_runs_of(y, stop_tol))
+    csum = np.concatenate([[0.0], np.cumsum(runs)])
+    th = np.asarray(sorted(float(t) for t in thresholds), np.float64)
+    if th.size == 0 or th[0] < 0:
+        raise DataError("thresholds must be a non-empty list of values >= 0 pu")
+    first = np.searchsorted(runs, th, side="left")      # runs >= threshold start here
+    amount = runs.size - first
+    distance = csum[-1] - csum[first]
+    return dict(threshold_pu=th.tolist(), amount=amount.astype(int).tolist(),
+                distance_pu=distance.tolist(), movements_without_threshold=int(runs.size),
+                raw_distance_pu=float(csum[-1]))
+
+
+def gvo_summary(rec: GVORecord, thresholds=DEFAULT_THRESHOLDS) -> dict:
+    sw = threshold_sweep(rec, thresholds)
+    a, d = movements(rec, PAPER_THRESHOLD)
+    parts = rec.segments or (rec,)
+    return jsonable(dict(
+        source=rec.source, start=None if rec.start is None else str(rec.start),
+        sampling_s=rec.interval_s, samples=rec.n, duration_s=rec.duration_s,
+        segments=len(parts), mean_opening_pu=float(rec.y.mean()),
+        std_opening_pu=float(rec.y.std()),
+        at_paper_threshold=dict(threshold_pu=PAPER_THRESHOLD, amount=a, distance_pu=d),
+        sweep=sw, counted_at=f"the measured sampling step, {rec.interval_s:g} s",
+        unit=rec.report.get("unit"), report=rec.report))
+
+
+# ============================================================================ comparison
+def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "auto",
+            warmup_s: float = 600.0, threshold: float = PAPER_THRESHOLD) -> dict:
+    """Simulated against measured GVO over the measured GVO's interval (paper Figure 4).
+
+    ``freq``: the measured frequency (a FrequencyRecord or SegmentedRecord) covering that
+    interval (and, when it can, ``warmup_s`` before it, simulated and discarded so the start
+    from steady state has died out). Both need timestamps, or both relative times from the
+    same origin. The simulated open-loop GVO (``params``, default Table 1) is sampled at
+    the measured GVO's times (linear interpolation from the output step). Returns the traces
+    (as deviations from their own mean) and: RMS difference, correlation, std of each, and
+    movement amount and distance of each at ``threshold``, counted at the measured step."""
+    from dataclasses import replace
+
+    from ..data import records as _data
+    from ..model.governor import GovernorParams
+    from ..sim.segments import segments_of
+    from ..sim.scan import Numerics, trace
+
+    params = GovernorParams() if params is None else params
+    numerics = Numerics() if numerics is None else numerics
+    parts = gvo.segments or (gvo,)
+    g = max(parts, key=lambda p: p.n)          # the longest uninterrupted GVO part
+    segs = segments_of(freq)
+    if (g.start is None) != (segs[0].start is None):
+        raise DataError("the GVO and the frequency record must both have timestamps (or both "
+                        "relative times): their intervals cannot be matched otherwise")
+    t_lo, t_hi = 0.0, (g.n - 1) * g.interval_s
+    seg, off = None, 0.0
+    for s in segs:
+        so = 0.0 if s.start is None else (s.start - g.start).total_seconds()
+        if so <= t_lo + 1e-9 and so + (s.n - 1) * s.interval_s >= t_hi - 1e-9:
+            seg, off = s, so
+            break
+    if seg is None:
+        raise DataError(f"no uninterrupted part of the frequency record covers the GVO's "
+                        f"interval ({g.start}, {t_hi:g} s): give frequency data over the same "
+                        "interval (or read the GVO with start=/end= inside the frequency's)")
+    a_s = max(0.0, -off - warmup_s)           # window in the segment's own seconds
+    i0 = int(math.floor(a_s / seg.interval_s))
+    i1 = int(math.ceil((t_hi - off) / seg.interval_s)) + 2
+    sub = _data.FrequencyRecord(seg.hz[i0:min(i1, seg.n)], seg.interval_s,
+                                None if seg.start is None else seg.start + pd.Timedelta(
+                                    seconds=i0 * seg.interval_s), seg.source, seg.report)
+    df, scan_interp, used = _data.input_for_scan(sub, interp)
+    nu = replace(numerics, input_interp=scan_interp)
+    iv = sub.interval_s
+    w0 = -off - i0 * iv                       # GVO start in sub's seconds (the warm-up)
+    k0 = int(math.floor(w0 / iv + 1e-9))
+    n_need = int(math.ceil((w0 + t_hi) / iv - 1e-9)) - k0 + 1
+    n_win = min(n_need, sub.n - 1 - k0)       # trace needs k0 + n_win < sub.n
+    if n_win < 1:
+        raise DataError("the frequency record ends before the GVO interval does")
+    tr = trace(df, params, start_s=k0 * iv, duration_s=n_win * iv, interval_s=iv,
+               numerics=nu)
+    t_g = w0 + g.time_s()
+    keep = t_g <= tr["t_s"][-1] + 1e-9
+    t_g = t_g[keep]
+    y_sim = np.interp(t_g, tr["t_s"], tr["y_open"])
+    f_sim = np.interp(t_g, tr["t_s"], tr["f_meas_hz"])
+    y_meas = g.y[keep]
+    dm, ds = y_meas - y_meas.mean(), y_sim - y_sim.mean()
+    corr = float(np.corrcoef(dm, ds)[0, 1]) if dm.std() > 0 and ds.std() > 0 else math.nan
+    am, dmv = movements(y_meas, threshold)
+    as_, dsv = movements(y_sim, threshold)
+    from ..paper.reproduce import settings_dict
+
+    return jsonable(dict(
+        start=None if g.start is None else str(g.start), duration_s=float(t_g[-1] - t_g[0]),
+        sampling_s=g.interval_s, settings=settings_dict(params), numerics=nu.as_dict(),
+        input_interp_used=used, warmup_s=float(w0),
+        rms_difference_pu=float(np.sqrt(np.mean((dm - ds) ** 2))), correlation=corr,
+        std_measured_pu=float(dm.std()), std_simulated_pu=float(ds.std()),
+        measured=dict(amount=am, distance_pu=dmv), simulated=dict(amount=as_, distance_pu=dsv),
+        threshold_pu=threshold,
+        note=("both as deviations from their own mean over the interval; indicators counted at "
+              f"the measured step {g.interval_s:g} s (the simulated GVO sampled there)"),
+        traces=dict(t_s=t_g - w0, f_hz=f_sim, y_measured=dm, y_simulated=ds)))
+
+
+# ============================================================================ plots
+
+
+
+
+
+
+# ============================================================================ CLI
+
+
+
+

@@ -1,0 +1,577 @@
+"""Pareto fronts of GV travel against frequency quality, and the baselines they are judged by.
+
+``front(problem, n_points)`` traces the trade-off between the GV movement distance (wear) and
+the closed-loop frequency standard deviation by epsilon constraints on the std, all points
+optimised at once (one vmapped batch of the smooth proxy, ``tune.optimise``):
+
+1. the defaults (Table 1) and the paper's settings (Tables 3 and 4) are simulated exactly
+   (``evaluate_paper``); the top of the std range is the largest of 120 % of the default's std
+   and the std of every paper setting inside the tuned space (+1 point), so that the front spans
+   every paper point it is compared with;
+2. phase 1 (half the iterations, from the start setting): point 0 minimises the std (the
+   anchor), the last point minimises the distance with the std at most the top of the range,
+   the others the distance under std bounds evenly spaced in between;
+3. phase 2: the bounds are re-spaced at equal arc length along the phase-1 front (the steep
+   part near the lowest std gets its share of points), the nearest ones moved just below the
+   default's std and each in-space paper setting's std (so a front point can dominate it), and
+   each point is warm-started from the phase-1 points that bracket its new bound;
+4. every point is re-evaluated exactly on the whole record; points that break a constraint or
+   are dominated by another point found are dropped (and listed), so the front is
+   non-dominated among the points found.
+
+Baselines at the same number of full simulations (``tune.Problem.counts``): a random search in
+the box and NSGA-II (pymoo, an experiments-only dependency: ``experiments/requirements.txt``),
+both on the exact simulator over the whole record; settings that fail the cheap linear checks
+(stability, response time, FCR) are rejected before simulating and not counted. They are compared
+by the hypervolume of their non-dominated feasible points in a common region of interest
+(``hypervolumes``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ..paper import tables as paper
+from ..model.governor import GovernorParams
+from ..sim.scan import Numerics
+from .tune import (Constraints, Problem, Proxy, Space, Spec, check_constraints, describe,
+                   optimise, parse_params)
+
+HV_MARGIN = 0.05
+"""The hypervolume's reference point lies this fraction of the front's range beyond its worst
+distance (the std's end of the region is the top of the front's range)."""
+
+
+# ============================================================================ domination, hypervolume
+def dominates(a, b) -> bool:
+    """a dominates b (minimisation): no worse in every objective and better in one."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return bool(np.all(a <= b) and np.any(a < b))
+
+
+def nondominated(points) -> np.ndarray:
+    """Boolean mask of the non-dominated rows of ``points`` [n, m] (minimisation). Of identical
+    rows only the first is kept."""
+    pts = np.asarray(points, float)
+    n = len(pts)
+    keep = np.ones(n, bool)
+    for i in range(n):
+        for j in range(n):
+            if i == j:
+                continue
+            if dominates(pts[j], pts[i]) or (j < i and np.all(pts[j] == pts[i])):
+                keep[i] = False
+                break
+    return keep
+
+
+def hypervolume_2d(points, ref) -> float:
+    """Area dominated by ``points`` [n, 2] and bounded by ``ref`` (minimisation); points not
+    strictly better than ``ref`` in both objectives add nothing.
+
+    >>> hypervolume_2d([[1, 3], [2, 2], [3, 1]], [4, 4])
+    6.0
+    """
+    pts = np.asarray(points, float).reshape(-1, 2)
+    ref = np.asarray(ref, float)
+    pts = pts[np.all(pts < ref, axis=1)]
+    if not len(pts):
+        return 0.0
+    pts = pts[nondominated(pts)]
+    pts = pts[np.argsort(pts[:, 0])]
+    hv, prev_y = 0.0, ref[1]
+    for x, y in pts:
+        hv += (ref[0] - x) * (prev_y - y)
+        prev_y = y
+    return float(hv)
+
+
+# ============================================================================ paper points
+def paper_rows() -> list:
+    """(label, short label, table, settings) of every setting of Tables 3 and 4 (defaults once)."""
+    out = []
+    for i, r in enumerate(paper.TABLE3):
+        out.append((f"T3 {r.label}", "default" if i == 0 else f"T3-{i + 1}", 3, r.settings))
+    short = {"Dead zone": "dz", "Floating dead zone": "fdz", "Linear filter": ""}
+    for r in paper.TABLE4[1:]:
+        lab = r.label
+        for k, v in short.items():
+            if lab.startswith(k):
+                lab = (v + lab[len(k):]).strip()
+        out.append((f"T4 {r.label}", lab.replace("+-", "±"), 4, r.settings))
+    return out
+
+
+def in_space(space: Space, p: GovernorParams) -> tuple:
+    """(inside, why not): the setting is reachable by the tuner (tuned entries within bounds,
+    untuned ones at the base)."""
+    for k in GovernorParams._fields:
+        v = float(getattr(p, k))
+        if k in space.names:
+            i = space.names.index(k)
+            if not (space.lo[i] - 1e-12 <= v <= space.hi[i] + 1e-12):
+                return False, f"{k} = {v:g} is outside the bounds {space.lo[i]:g}:{space.hi[i]:g}"
+        elif abs(v - float(getattr(space.base, k))) > 1e-12:
+            return False, f"{k} = {v:g} is not tuned (--params) and differs from the base"
+    return True, ""
+
+
+def evaluate_paper(problem: Problem, fcr_product: Optional[str] = None) -> list:
+    """Exact figures, constraints and (optionally) FCR compliance of every paper setting."""
+    rows = paper_rows()
+    ex = problem.exact([r[3] for r in rows], desc="paper settings")
+    out = []
+    for (label, short, table, p), e in zip(rows, ex):
+        d = describe(problem, p, e, simulated_fcr=False)
+        inside, why = in_space(problem.space, p)
+        d.update(label=label, short=short, table=table, in_space=inside, outside_why=why)
+        if fcr_product is not None:
+            from ..analysis import fcr
+
+            rep = fcr.assess(p, fcr_product, mech=problem.mech)
+            d["fcr_passed"] = bool(rep.passed)
+        out.append(d)
+    return out
+
+
+# ============================================================================ the front
+def _rel_point(problem: Problem, e: dict) -> np.ndarray:
+    ref = problem.reference()
+    w = e["distance_pu"] / ref["distance_pu"]
+    if problem.amount_weight:
+        w += problem.amount_weight * e["movements"] / max(ref["movements"], 1e-300)
+    return np.array([w, e["freq_std_hz"] / ref["freq_std_hz"]])
+
+
+def _arc_grid(rel_front: np.ndarray, n: int) -> np.ndarray:
+    """n std values at equal arc length along a front given as [k, 2] (wear, std), in the plane
+    (log wear, std) with each axis scaled by its range (the ends included). The log keeps the
+    steep end near the lowest std (where the wear doubles for a fraction of a percent of std)
+    from taking all the points."""
+    f = rel_front[np.argsort(rel_front[:, 1])]
+    z = np.stack([np.log(np.maximum(f[:, 0], 1e-12)), f[:, 1]], axis=1)
+    span = np.maximum(z.max(axis=0) - z.min(axis=0), 1e-12)
+    seg = np.sqrt(np.sum(np.square(np.diff(z / span, axis=0)), axis=1))
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    if arc[-1] <= 0:
+        return np.linspace(f[0, 1], f[-1, 1], n)
+    return np.interp(np.linspace(0, arc[-1], n), arc, f[:, 1])
+
+
+def _snap_targets(grid: np.ndarray, targets: Sequence[float], margin: float = 0.002) -> tuple:
+    """Move an interior grid value a hair below each target (the default's std, the paper
+    settings' stds), so that a front point can dominate it: always for the first target, for the
+    others only where the nearest free grid value is within half the local spacing (coverage of
+    the range comes first). Returns (grid, which entries were snapped)."""
+    g = np.sort(grid.copy())
+    snapped = np.zeros(g.size, bool)
+    orig = g.copy()
+    targets = list(targets)
+    for k, t in enumerate(targets[:1] + sorted(targets[1:])):
+        if not (g[0] < t - margin < g[-1]):
+            continue
+        free = [i for i in range(1, g.size - 1) if not snapped[i]]
+        if not free:
+            break
+        i = min(free, key=lambda j: abs(orig[j] - t))
+        half = 0.5 * min(orig[i] - orig[i - 1], orig[i + 1] - orig[i])
+        # the first target (the default's std: "same frequency quality, least wear") always
+        # gets a point; the others only where that keeps the coverage
+        if k == 0 or abs(orig[i] - t) <= half:
+            g[i] = t - margin
+            snapped[i] = True
+    order = np.argsort(g)
+    return g[order], snapped[order]
+
+
+def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
+          std_max_rel: Optional[float] = None, paper_points: Optional[list] = None,
+          start: GovernorParams = GovernorParams(), snap_to_paper: bool = True) -> dict:
+    """Trace the front (see the module docstring): all ``n_points`` settings optimised at once.
+
+    Phase 1 (half the iterations): point 0 minimises the std (a 1e-3 weight on the wear breaks
+    ties), the last point minimises the wear with the std at most the top of the range, the others
+    the wear under std bounds evenly spaced in between, all from ``start``. Phase 2: the bounds are
+    re-spaced at equal arc length along the phase-1 front (so its steep part gets its share of
+    points), the nearest ones moved to the default's std and to the std of each paper setting
+    inside the space (so that a front point can dominate it), and every point warm-started from
+    the phase-1 points on either side of its new bound. Then all are simulated exactly; points
+    that break a constraint or are dominated by another found are dropped."""
+    if n_points < 2:
+        raise ValueError(f"--points {n_points}: a front needs at least 2 points")
+    t_begin = time.time()
+    sp = problem.space
+    sp.check_start(start)
+    counts_before = dict(problem.counts)
+    ref = problem.reference()
+    inside = [p for p in (paper_points or []) if p["in_space"] and p["feasible"]]
+    if std_max_rel is None:
+        std_max_rel = max([1.2] + [p["freq_std_pct"] / 100 + 0.01 for p in inside])
+    s_hi = float(std_max_rel)
+    guess_lo = min([0.95] + [p["freq_std_pct"] / 100 - 0.01 for p in inside])
+    u_start = sp.u_of_theta(sp.theta_of(start))
+    it1 = max(1, iterations // 2)
+    it2 = max(1, iterations - it1)
+    t0, t1 = problem.proxy_spec.t_start, problem.proxy_spec.t_end
+    t_mid = math.sqrt(t0 * t1)
+    n = n_points
+    eps1 = np.linspace(guess_lo, s_hi, n)
+    eps1[0] = np.inf
+    a_w = np.ones(n)
+    a_s = np.zeros(n)
+    a_w[0], a_s[0] = 1e-3, 1.0
+    spec1 = Spec(a_w, a_s, eps1, np.full(n, np.inf))
+    # two starts, alternating along the range: the given setting and the middle of the box (high
+    # Kp with a wide floating dead zone is a second basin that the defaults' start misses)
+    u_init = np.tile(u_start, (n, 1))
+    u_init[1::2] = sp.centre()
+    r1 = optimise(problem, u_init, spec1, iterations=it1, lr=0.1, lr_end=0.02,
+                  temperatures=(t0, t_mid), desc="front, phase 1")
+    pref = problem.proxy_reference()
+    rel1 = np.stack([problem.wear(r1.values, pref), r1.values[:, 1] / pref[1]], axis=1)
+    ok = np.all(np.isfinite(rel1), axis=1)
+    ok[ok] = nondominated(rel1[ok])  # of the two starts' points, the better ones carry on
+    order = np.argsort(rel1[ok, 1])
+    f1, u1 = rel1[ok][order], r1.u[ok][order]
+    origin = (np.arange(n) % 2)[ok][order]  # which start each phase-1 point came from
+    s_lo = float(f1[0, 1])
+    grid = _arc_grid(f1[f1[:, 1] <= s_hi + 1e-9], n) if len(f1) > 1 else eps1
+    grid[0], grid[-1] = s_lo, s_hi
+    targets = [1.0] + [p["freq_std_pct"] / 100 for p in inside] if snap_to_paper else []
+    grid, snapped = _snap_targets(grid, targets)
+    # warm starts: interpolate u between the phase-1 points that bracket each new bound
+    u2 = np.empty((n, sp.size))
+    for i, e in enumerate(grid):
+        j = int(np.searchsorted(f1[:, 1], e))
+        if j <= 0:
+            u2[i] = u1[0]
+        elif j >= len(f1):
+            u2[i] = u1[-1]
+        elif origin[j - 1] != origin[j]:
+            # the bracketing points lie in different basins (different starts): a blend of the
+            # two is neither; start from the one with less wear and let the restoration step
+            # bring the std within the new bound
+            u2[i] = u1[j] if f1[j, 0] < f1[j - 1, 0] else u1[j - 1]
+        else:
+            w = (e - f1[j - 1, 1]) / max(f1[j, 1] - f1[j - 1, 1], 1e-12)
+            u2[i] = (1 - w) * u1[j - 1] + w * u1[j]
+    u2[0] = r1.u[0] if ok[0] else u1[0]
+    eps2 = grid.copy()
+    eps2[0] = np.inf
+    spec2 = Spec(a_w, a_s, eps2, np.full(n, np.inf))
+    r2 = optimise(problem, u2, spec2, iterations=it2, lr=0.04, lr_end=0.003,
+                  temperatures=(t_mid, t1), final_values=False, desc="front, phase 2")
+    pts_p = [sp.settings(t) for t in r2.theta]
+    pts_e = problem.exact(pts_p, desc="front points")
+    points = []
+    for i, (p, e) in enumerate(zip(pts_p, pts_e)):
+        d = describe(problem, p, e)
+        d["std_bound_pct"] = None if i == 0 else 100 * float(eps2[i])
+        d["role"] = "min std" if i == 0 else ("std bound at a paper setting's or the default's"
+                                              if snapped[i] else "std bound")
+        points.append(d)
+    rel = np.array([_rel_point(problem, e) for e in pts_e])
+    feas = np.array([p["feasible"] for p in points])
+    nd = np.zeros(len(points), bool)
+    if feas.any():
+        idx = np.flatnonzero(feas)
+        nd[idx[nondominated(rel[idx])]] = True
+    kept, dropped = [], []
+    for p, f, k in zip(points, feas, nd):
+        if f and k:
+            kept.append(p)
+        else:
+            same = any(q is not p and q["settings"] == p["settings"] for q in kept)
+            p["dropped_because"] = "breaks a constraint" if not f else (
+                "the same setting as another point" if same else
+                "dominated by another point found")
+            dropped.append(p)
+    kept.sort(key=lambda p: p["freq_std_hz"])
+    cost = {k: problem.counts[k] - counts_before.get(k, 0) for k in problem.counts}
+    return dict(points=kept, dropped=dropped, std_range_pct=[100 * s_lo, 100 * s_hi],
+                phase1=dict(iterations=it1, proxy_front_rel=f1.tolist()),
+                iterations=iterations, cost=cost, time_s=time.time() - t_begin, default=ref)
+
+
+def choose(points: list, default: dict) -> Optional[dict]:
+    """What a user would pick first: the least GV travel with a frequency std no worse than the
+    default's (None when no point has that)."""
+    ok = [p for p in points if p["freq_std_hz"] <= default["freq_std_hz"] * (1 + 1e-9)]
+    return min(ok, key=lambda p: p["distance_pu"]) if ok else None
+
+
+MATCH_PCT = 2.0
+"""A paper setting that no front point dominates is *matched* when its distance is at most this
+much below the front's line (linear between the two front points around its std)."""
+
+
+def compare_paper(points: list, paper_pts: list) -> list:
+    """For each paper setting: which front points dominate it, or why none does."""
+    out = []
+    fr = np.array([[p["distance_pu"], p["freq_std_hz"]] for p in points]).reshape(-1, 2)
+    order = np.argsort(fr[:, 1]) if len(fr) else np.array([], int)
+    for q in paper_pts:
+        x = np.array([q["distance_pu"], q["freq_std_hz"]])
+        dom = [int(i) for i in range(len(fr)) if dominates(fr[i], x)]
+        d = dict(label=q["label"], short=q["short"], in_space=q["in_space"],
+                 dominated_by=dom, dominated=bool(dom))
+        if not dom:
+            why = []
+            inside = len(fr) and fr[:, 1].min() <= x[1] <= fr[:, 1].max()
+            if inside:
+                fd = float(np.interp(x[1], fr[order, 1], fr[order, 0]))
+                j = int(np.searchsorted(fr[order, 1], x[1]))
+                d["front_distance_at_its_std_pu"] = fd
+                d["gap_pct"] = 100 * (x[0] / fd - 1)
+                d["matched"] = bool(d["gap_pct"] >= -MATCH_PCT)
+                a, b = int(order[max(j - 1, 0)]) + 1, int(order[min(j, len(order) - 1)]) + 1
+                if d["matched"] and d["gap_pct"] >= 0:
+                    why.append(f"matched: {d['gap_pct']:.1f} % more distance than the front's "
+                               f"line between points {a} and {b} at its std, but between them "
+                               "(no single point has both its std and its distance)")
+                elif d["matched"]:
+                    why.append(f"matched: within {abs(d['gap_pct']):.1f} % of the front's line "
+                               f"between points {a} and {b} (a front point at its std would "
+                               "dominate it if the front is convex there)")
+                else:
+                    why.append(f"the front misses it: {abs(d['gap_pct']):.1f} % below the line "
+                               f"between points {a} and {b}")
+            else:
+                d["matched"] = False
+            if not q["in_space"]:
+                why.insert(0, "outside the tuned space: " + q["outside_why"])
+            if not q["feasible"]:
+                why.insert(0, "it breaks a constraint")
+            if len(fr) and x[1] < fr[:, 1].min():
+                why.append("its std is below every front point's")
+            if len(fr) and x[1] > fr[:, 1].max():
+                why.append("its std is above the front's range")
+            d["why_not_dominated"] = "; ".join(why) or "no front point"
+        out.append(d)
+    return out
+
+
+# ============================================================================ baselines
+def _cheap_ok(problem: Problem, p: GovernorParams) -> bool:
+    c = check_constraints(p, problem.constraints, problem.mech, problem.grid, simulated_fcr=False)
+    return bool(c["feasible"])
+
+
+def _theta_from_frac(space: Space, frac) -> np.ndarray:
+    frac = np.clip(np.asarray(frac, float), 0.0, 1.0)
+    out = np.empty_like(frac)
+    for i, (l, h, lg) in enumerate(zip(space.lo, space.hi, space.log)):
+        out[..., i] = np.exp(math.log(l) + math.log(h / l) * frac[..., i]) if lg else \
+            l + (h - l) * frac[..., i]
+    return out
+
+
+def random_search(problem: Problem, budget: int, seed: int = 0) -> dict:
+    """``budget`` exact full simulations of settings drawn uniformly in the box (log scale for
+    ki); draws that fail the cheap linear checks are redrawn (not simulated, not counted)."""
+    rng = np.random.default_rng(seed)
+    sp = problem.space
+    settings, rejected = [], 0
+    while len(settings) < budget:
+        p = sp.settings(_theta_from_frac(sp, rng.random(sp.size)), snap=False)
+        if _cheap_ok(problem, p):
+            settings.append(p)
+        else:
+            rejected += 1
+            if rejected > 100 * budget:
+                break
+    before = problem.counts["exact_simulations"]
+    ex = problem.exact(settings, desc="random search")
+    return dict(method="random search", settings=settings, exact=ex, rejected=rejected,
+                simulations=problem.counts["exact_simulations"] - before, seed=seed)
+
+
+def nsga2(problem: Problem, budget: int, seed: int = 0, pop_size: Optional[int] = None) -> dict:
+    """NSGA-II (pymoo) on the exact simulator until ``budget`` full simulations are used.
+
+    Decision variables: the position in the box (0..1, log scale for ki); objectives: relative
+    wear and std; individuals that fail the cheap linear checks get a constraint violation and
+    are not simulated (not counted)."""
+    try:
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.core.evaluator import Evaluator
+        from pymoo.core.problem import Problem as PymooProblem
+        from pymoo.core.termination import NoTermination
+        from pymoo.problems.static import StaticProblem
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise RuntimeError("NSGA-II needs pymoo (pip install -r experiments/requirements.txt)") \
+            from e
+    sp = problem.space
+    pop_size = pop_size or int(min(40, max(12, budget // 8)))
+    pp = PymooProblem(n_var=sp.size, n_obj=2, n_ieq_constr=1, xl=np.zeros(sp.size),
+                      xu=np.ones(sp.size))
+    alg = NSGA2(pop_size=pop_size)
+    alg.setup(pp, termination=NoTermination(), seed=seed, verbose=False)
+    settings_all, ex_all = [], []
+    before = problem.counts["exact_simulations"]
+    gens = 0
+    while problem.counts["exact_simulations"] - before < budget:
+        pop = alg.ask()
+        X = pop.get("X")
+        ps = [sp.settings(_theta_from_frac(sp, x), snap=False) for x in X]
+        ok = [_cheap_ok(problem, p) for p in ps]
+        left = budget - (problem.counts["exact_simulations"] - before)
+        idx = [i for i, o in enumerate(ok) if o][:left]
+        ex = problem.exact([ps[i] for i in idx], desc=f"NSGA-II generation {gens + 1}")
+        F = np.full((len(X), 2), 1e6)
+        G = np.ones((len(X), 1))
+        for i, e in zip(idx, ex):
+            F[i] = _rel_point(problem, e)
+            G[i] = -1.0
+            settings_all.append(ps[i])
+            ex_all.append(e)
+        simulated = set(idx)
+        for i in range(len(X)):
+            if ok[i] and i not in simulated:  # out of budget: never simulated, never selected
+                G[i] = 1.0
+        static = StaticProblem(pp, F=F, G=G)
+        Evaluator().eval(static, pop)
+        alg.tell(infills=pop)
+        gens += 1
+        if not idx and not any(ok):
+            continue
+    return dict(method="NSGA-II (pymoo)", settings=settings_all, exact=ex_all,
+                simulations=problem.counts["exact_simulations"] - before, generations=gens,
+                pop_size=pop_size, seed=seed)
+
+
+def _front_of(problem: Problem, settings, exact) -> list:
+    feas = [check_constraints(p, problem.constraints, problem.mech, problem.grid,
+                              simulated_fcr=False)["feasible"] for p in settings]
+    pts = [(p, e) for p, e, f in zip(settings, exact, feas) if f]
+    if not pts:
+        return []
+    rel = np.array([_rel_point(problem, e) for _, e in pts])
+    nd = nondominated(rel)
+    return [dict(settings=p._asdict(), **e) for (p, e), k in zip(pts, nd) if k]
+
+
+def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float) -> dict:
+    """Hypervolume of each named front (lists of exact points) in relative units (distance and
+    std as fractions of the default's) within the common region std <= ``std_max_rel``, with the
+    reference point's distance 5 % of the range beyond the worst distance of any front there."""
+    ref = problem.reference()
+    rel = {k: np.array([[p["distance_pu"] / ref["distance_pu"],
+                         p["freq_std_hz"] / ref["freq_std_hz"]] for p in v]).reshape(-1, 2)
+           for k, v in fronts.items()}
+    inside = np.concatenate([r[r[:, 1] <= std_max_rel] for r in rel.values()])
+    d_max = inside[:, 0].max() if len(inside) else 1.0
+    d_min = inside[:, 0].min() if len(inside) else 0.0
+    ref_pt = np.array([d_max + HV_MARGIN * (d_max - d_min), std_max_rel])
+    out = dict(reference_point_rel=ref_pt.tolist(),
+               reference_point=dict(distance_pu=float(ref_pt[0] * ref["distance_pu"]),
+                                    freq_std_hz=float(ref_pt[1] * ref["freq_std_hz"])),
+               units="relative: (distance / default's) x (std / default's)", values={})
+    for k, r in rel.items():
+        out["values"][k] = hypervolume_2d(r, ref_pt)
+    return out
+
+
+# ============================================================================ plot
+
+
+
+
+# ============================================================================ one call
+def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] = None,
+           n_points: int = 12, iterations: int = 30, numerics=None, proxy: Proxy = Proxy(),
+           constraints: Constraints = Constraints(), baselines: Sequence[str] = (),
+           std_max_rel: Optional[float] = None, seed: int = 0, progress: bool = False,
+           problem: Optional[Problem] = None, start: GovernorParams = GovernorParams()) -> dict:
+    """Front, paper points, comparison and (optionally) baselines in one result dict."""
+    from ..sim.scan import Numerics
+
+    t0 = time.time()
+    if problem is None:
+        problem = Problem(df, interval_s=interval_s, numerics=numerics or Numerics(),
+                          space=Space.make(parse_params(params), bounds), constraints=constraints,
+                          proxy=proxy, progress=progress)
+    problem.reference()
+    t_paper = time.time()
+    paper_pts = evaluate_paper(problem, problem.constraints.fcr)
+    t_paper = time.time() - t_paper
+    fr = front(problem, n_points, iterations=iterations, std_max_rel=std_max_rel,
+               paper_points=paper_pts, start=start)
+    # the default's simulation is part of the front's budget (its normalisation)
+    fr["cost"]["full_simulation_equivalents"] += 1
+    fr["cost"]["exact_simulations"] += 1
+    ref = problem.reference()
+    res = dict(points=fr["points"], dropped=fr["dropped"], std_range_pct=fr["std_range_pct"],
+               phase1=fr["phase1"],
+               default=ref, paper=paper_pts, params=list(problem.space.names),
+               bounds=problem.space.as_dict(), constraints=problem.constraints.as_dict(),
+               fcr=problem.constraints.fcr, proxy=problem.proxy_info(), cost=fr["cost"],
+               time_s=dict(front=fr["time_s"], paper_points=t_paper), iterations=iterations)
+    res["chosen"] = choose(fr["points"], ref)
+    res["paper_comparison"] = compare_paper(fr["points"], paper_pts)
+    budget = int(math.ceil(fr["cost"]["full_simulation_equivalents"]))
+    fronts = {"gradient": fr["points"]}
+    if baselines:
+        res["baselines"] = {}
+        for name in baselines:
+            tb = time.time()
+            if name == "random":
+                b = random_search(problem, budget, seed)
+            elif name == "nsga2":
+                b = nsga2(problem, budget, seed)
+            else:
+                raise ValueError(f"unknown baseline {name!r}; choose random or nsga2")
+            bf = _front_of(problem, b["settings"], b["exact"])
+            fronts[name] = bf
+            res["baselines"][name] = dict(
+                method=b["method"], simulations=b["simulations"], budget=budget, front=bf,
+                all_points=[dict(distance_pu=e["distance_pu"], freq_std_hz=e["freq_std_hz"])
+                            for e in b["exact"]],
+                time_s=time.time() - tb,
+                **{k: b[k] for k in ("rejected", "generations", "pop_size", "seed") if k in b})
+    res["hypervolume"] = hypervolumes(problem, fronts, fr["std_range_pct"][1] / 100)
+    for name in res.get("baselines", {}):
+        res["baselines"][name]["hypervolume"] = res["hypervolume"]["values"][name]
+    res["time_s"]["total"] = time.time() - t0
+    res["counts_total"] = dict(problem.counts)
+    return res
+
+
+# ============================================================================ CLI
+
+
+def report_front(record, quick: bool = False, progress: bool = False) -> list:
+    """The Pareto front of ``record`` for ``govjax report`` (a list of points with
+    ``distance_pu``, ``freq_std_hz``, ``settings`` and ``label``).
+
+    The longest segment of a segmented record is used. ``quick``: its first 6 h, dt 0.05 s, a
+    3-point front (a first look, seconds); otherwise the default 12-point front with the default
+    numerics (minutes on a week)."""
+    from ..data import records as data
+    from ..analysis import pareto
+
+    try:
+        from ..sim.segments import segments_of  # segmented records, where this installation has them
+
+        rec = max(segments_of(record), key=lambda s: s.duration_s)
+    except ImportError:
+        rec = record
+    n_points, iterations, numerics, proxy = 12, 30, Numerics(), Proxy()
+    if quick:
+        if rec.duration_s > 6 * 3600:
+            rec = rec.slice(0, 6 * 3600)
+        n_points, iterations = 3, 6
+        numerics = Numerics(dt=0.05)
+        proxy = Proxy(days=None, window_s=6 * 3600.0)
+    df, scan_interp, _ = data.input_for_scan(rec, "auto")
+    numerics = replace(numerics, input_interp=scan_interp)
+    problem = Problem(df, interval_s=rec.interval_s, numerics=numerics, proxy=proxy,
+                      progress=progress)
+    res = pareto.pareto(df, n_points=n_points, iterations=iterations, problem=problem)
+    return [dict(distance_pu=p["distance_pu"], freq_std_hz=p["freq_std_hz"],
+                 settings=p["settings"], label=str(i + 1)) for i, p in enumerate(res["points"])]

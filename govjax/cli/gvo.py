@@ -1,0 +1,90 @@
+"""``govjax gvo``: a measured GVO record's movement against the threshold, and simulated against measured."""
+
+from __future__ import annotations
+
+from typing import Optional
+
+from ..analysis.gvo import DEFAULT_THRESHOLDS, PAPER_THRESHOLD, compare, gvo_summary
+from ..data.records import DataError
+from ..analysis.gvo import GVO_UNITS, read_gvo
+from ..report.figures import plot_compare, plot_sweep
+from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
+                      load_record, numerics_from, settings_from)
+
+
+def _thresholds(text: Optional[str]):
+    if not text:
+        return DEFAULT_THRESHOLDS
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise DataError(f"--thresholds {text!r}: give numbers separated by commas, e.g. "
+                        "0,1e-5,1e-4,1e-3") from None
+
+
+def run(args):
+
+    g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
+                 unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
+                 start=args.gvo_start, end=args.gvo_end)
+    res = gvo_summary(g, _thresholds(args.thresholds))
+    files = []
+    if args.plot:
+        files.append(plot_sweep(res, args.plot))
+    text = (f"{res['source']}: {res['samples']} samples every {res['sampling_s']:g} s "
+            f"({res['duration_s'] / 3600:.2f} h, {res['segments']} segment(s)); opening "
+            f"{res['mean_opening_pu'] * 100:.2f} % +- {res['std_opening_pu'] * 100:.3f} %\n"
+            f"at threshold {PAPER_THRESHOLD:g} pu: {res['at_paper_threshold']['amount']} "
+            f"movements, {res['at_paper_threshold']['distance_pu']:.4f} strokes (counted at "
+            f"{res['sampling_s']:g} s)\n"
+            + "\n".join(f"  threshold {t:9.3g} pu: {a:8d} movements, {d:10.4f} strokes"
+                        for t, a, d in zip(res["sweep"]["threshold_pu"], res["sweep"]["amount"],
+                                           res["sweep"]["distance_pu"])))
+    if args.data:
+        freq = load_record(args)
+
+        nu = numerics_from(args, "linear")
+        c = compare(g, freq, settings_from(args), numerics=nu, interp=args.input_interp,
+                    threshold=args.threshold if args.threshold > 0 else PAPER_THRESHOLD)
+        if args.compare_plot:
+            files.append(plot_compare(c, args.compare_plot, title=freq.source))
+        if not args.traces:
+            c.pop("traces")
+        res["compare"] = c
+        text += (f"\nsimulated vs measured over {c['duration_s']:.0f} s from {c['start']}: RMS "
+                 f"difference {c['rms_difference_pu'] * 100:.3f} % stroke, correlation "
+                 f"{c['correlation']:.2f}; movements {c['simulated']['amount']} vs "
+                 f"{c['measured']['amount']}, distance {c['simulated']['distance_pu']:.4f} vs "
+                 f"{c['measured']['distance_pu']:.4f} strokes")
+    if files:
+        res["files"] = files
+        text += "\nwrote " + ", ".join(files)
+    emit(args, res, text)
+    return res
+
+
+def register(sub, common) -> None:
+
+    p = sub.add_parser("gvo", help="measured guide-vane opening: movement distance and amount "
+                                   "against a threshold sweep (Figure 5); with --data, "
+                                   "simulated against measured (Figure 4)")
+    p.add_argument("file", metavar="FILE", help="measured GVO (CSV/Parquet, folder, archive)")
+    g = p.add_argument_group("measured GVO")
+    g.add_argument("--gvo-column", help="GVO column (default: by name, e.g. 'gvo', 'opening')")
+    g.add_argument("--gvo-time-column", help="time column of the GVO file")
+    g.add_argument("--gvo-unit", choices=list(GVO_UNITS), default="auto",
+                   help="pu (0..1 of stroke) or percent (default: detected, reported)")
+    g.add_argument("--stroke", type=float, help="full stroke in the file's unit (e.g. mm)")
+    g.add_argument("--gvo-max-gap", type=float, default=10.0, metavar="S",
+                   help="interpolate GVO gaps up to S s; longer ones split it (default 10)")
+    g.add_argument("--gvo-start", help="start of the GVO period (timestamp or seconds)")
+    g.add_argument("--gvo-end", help="end of the GVO period")
+    g.add_argument("--thresholds", metavar="LIST",
+                   help="thresholds [pu], comma-separated (default 0 and 1e-6..1e-2)")
+    g.add_argument("--plot", metavar="PNG", help="write the threshold sweep (Figure 5) here")
+    g.add_argument("--compare-plot", metavar="PNG",
+                   help="with --data: write measured vs simulated GVO (Figure 4) here")
+    g.add_argument("--traces", action="store_true", help="with --data: include the traces "
+                                                         "in the JSON")
+    add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
+    p.set_defaults(func=run)

@@ -1,0 +1,212 @@
+"""Options shared by the commands, and the one way a command reads its record, builds its
+settings and numerics, and prints its result."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Optional
+
+from .._json import jsonable
+from ..data.readers import DUPLICATE_RULES, FORMATS, ORDER_RULES, SPIKE_BAND_HZ
+from ..data.records import DataError
+
+
+class CLIError(Exception):
+    pass
+
+
+def _progress_default() -> bool:
+    return sys.stderr.isatty()
+
+
+def add_data_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("data")
+    g.add_argument("--data", metavar="PATH",
+                   help="frequency record: a CSV/CSV.gz/Parquet file, a folder of daily files, a "
+                        ".zip/.7z archive or a quoted glob pattern (see govjax data inspect); "
+                        "default: the embedded synthetic Nordic month")
+    g.add_argument("--column", help="frequency column to use (wide files: one column per site; "
+                                    "default: detected)")
+    g.add_argument("--unit", choices=["auto", "hz", "hz-deviation", "mhz-deviation"],
+                   default="auto", help="unit of the frequency column (default: detected and reported)")
+    g.add_argument("--start", help="start of the period to use (timestamp, or seconds from the start)")
+    g.add_argument("--end", help="end of the period to use (timestamp, or seconds from the start)")
+    g.add_argument("--max-gap", type=float, default=300.0, metavar="S",
+                   help="interpolate gaps up to S seconds; longer ones split the record into "
+                        "segments simulated separately and summed (default 300)")
+    g.add_argument("--allow-long-gaps", action="store_true",
+                   help="interpolate longer gaps too instead of splitting (reported)")
+    g.add_argument("--min-segment", type=float, default=60.0, metavar="S",
+                   help="segments shorter than S seconds are not simulated (listed; default 60)")
+    add_reader_options(g)
+    g.add_argument("--days", type=float, default=31.0,
+                   help="length of the synthetic record when no --data is given (default 31)")
+    g.add_argument("--seed", type=int, default=None, help="seed of the synthetic record")
+
+
+def add_settings_options(p: argparse.ArgumentParser) -> None:
+    from ..model.governor import GovernorParams
+
+    d = GovernorParams()
+    g = p.add_argument_group("governor settings (Table 1 defaults)")
+    g.add_argument("--kp", type=float, default=d.kp, help="proportional gain Kp [pu/pu] (1.0)")
+    g.add_argument("--ki", type=float, default=d.ki, help="integral gain Ki [1/s] (5/12)")
+    g.add_argument("--bp", type=float, default=d.bp, help="permanent droop bp [pu/pu] (0.04)")
+    g.add_argument("--tf", type=float, default=d.tf, help="linear filter time constant Tf [s] (0 = off)")
+    g.add_argument("--dead-zone", type=float, default=d.dead_zone,
+                   help="dead-zone HALF width E_dz [pu of 50 Hz] (0 = off; 0.0001 = +-5 mHz)")
+    g.add_argument("--floating-dead-zone", type=float, default=d.floating_dead_zone,
+                   help="floating-dead-zone TOTAL band width E_fdz [pu] (0 = off; 0.0002 = 2x0.01 %%)")
+
+
+def add_numerics_options(p: argparse.ArgumentParser, *, threshold: float = 0.0) -> None:
+    g = p.add_argument_group("numerics")
+    g.add_argument("--dt", type=float, default=0.01, metavar="S", help="integration step (0.01 s)")
+    g.add_argument("--input-interp", choices=["auto", "hold", "linear", "change-point"],
+                   default="auto",
+                   help="input between samples: hold, linear, or linear between change points "
+                        "(for data that hold each value ~10 s); auto picks change-point for such "
+                        "data, else linear (default auto)")
+    g.add_argument("--output-step", type=float, default=0.2, metavar="S",
+                   help="GVO sampling step for the movement indicators (0.2 s)")
+    g.add_argument("--threshold", type=float, default=threshold, metavar="PU",
+                   help=f"movements shorter than this are noise ({threshold:g} pu)")
+
+
+def settings_from(args):
+    from ..model.governor import GovernorParams
+
+    return GovernorParams(kp=args.kp, ki=args.ki, bp=args.bp, tf=args.tf,
+                          dead_zone=args.dead_zone, floating_dead_zone=args.floating_dead_zone)
+
+
+def numerics_from(args, scan_interp: str):
+    from ..sim.scan import Numerics
+
+    return Numerics(dt=args.dt, output_step=args.output_step, input_interp=scan_interp,
+                    threshold=args.threshold)
+
+
+def load_record(args):
+    """The record the command works on: a measured source read by
+    :func:`govjax.readers.read_frequency` (a FrequencyRecord, or a SegmentedRecord when long
+    gaps split it), or the embedded synthetic month."""
+    from ..data import records as data
+    from ..data import readers
+
+    if args.data:
+        # --start/--end are applied while reading, before gaps are examined: a period
+        # without a long gap is one uninterrupted record
+        return readers.read_frequency(args.data, start=args.start, end=args.end,
+                                      **read_options(args))
+    kw = {} if args.seed is None else {"seed": args.seed}
+    rec = data.synthetic_nordic(days=args.days, **kw)
+    if args.start is not None or args.end is not None:
+        rec = rec.slice(args.start, args.end)
+    return rec
+
+
+def is_segmented(rec) -> bool:
+    return len(rec.segments) > 1
+
+
+def record_info(rec) -> dict:
+    from ..sim.segments import segments_of
+
+    segs = segments_of(rec)
+    info = dict(source=rec.source, interval_s=rec.interval_s, duration_s=rec.duration_s,
+                start=str(rec.start) if rec.start is not None else None, report=rec.report)
+    if rec.report.get("resampled"):
+        r = rec.report["resampled"]
+        info["resampled"] = f"{r['from_s']:g} s -> {r['to_s']:g} s, {r['method']}"
+    if len(segs) > 1:
+        info["segments"] = [dict(start=None if s.start is None else str(s.start), samples=s.n,
+                                 duration_s=s.duration_s) for s in segs]
+    return info
+
+
+def scan_input(args, rec):
+    """(df [pu], scan interpolation, data summary) for a record and --input-interp.
+    For a record split into segments, df is a list (one array per segment)."""
+    from ..data import records as data
+    from ..sim.segments import inputs_for_scan
+
+    interp = getattr(args, "input_interp", "auto")
+    if is_segmented(rec):
+        df, scan_interp, used = inputs_for_scan(rec, interp)
+    else:
+        df, scan_interp, used = data.input_for_scan(rec, interp)
+    info = record_info(rec)
+    info["input_interp_used"] = used
+    return df, scan_interp, info
+
+
+def numerics_info(numerics, info) -> dict:
+    """Numerics as printed: ``input_interp`` names what the input got (change-point, linear,
+    hold), ``scan_interp`` what the scan did between the (possibly re-interpolated) samples."""
+    d = numerics.as_dict()
+    d["scan_interp"] = d["input_interp"]
+    d["input_interp"] = info["input_interp_used"].split(" ")[0]
+    return d
+
+
+def prepared_input(args, rec):
+    """(df [pu], numerics, data summary) for a record and the numerics options."""
+    df, scan_interp, info = scan_input(args, rec)
+    return df, numerics_from(args, scan_interp), info
+
+
+def emit(args, result: dict, text: Optional[str] = None) -> None:
+    """Print a command's result: JSON with --json, else its text (or the JSON)."""
+    if args.json:
+        print(json.dumps(jsonable(result), indent=2, allow_nan=False))
+    else:
+        print(text if text is not None else json.dumps(jsonable(result), indent=2))
+
+
+def add_reader_options(g) -> None:
+    """The reader options beyond --column/--unit (shared by every command that reads data)."""
+    g.add_argument("--format", choices=list(FORMATS), default="auto",
+                   help="layout of the data (default: detected; see govjax data inspect)")
+    g.add_argument("--time-column", help="time column to use (default: detected)")
+    g.add_argument("--tz", help="time zone of times without an offset (default: UTC; Finnish "
+                                "local time for the Fingrid layout)")
+    g.add_argument("--duplicates", choices=list(DUPLICATE_RULES), default="refuse",
+                   help="rule for a time given twice with different values (default refuse)")
+    g.add_argument("--order", choices=list(ORDER_RULES), default="refuse",
+                   help="times that jump back: refuse (default) or sort")
+    g.add_argument("--spike-band", type=float, nargs=2, metavar=("LO", "HI"),
+                   default=list(SPIKE_BAND_HZ),
+                   help="values outside LO..HI Hz are spikes, taken out (default 47.5 52.5)")
+    g.add_argument("--resample", default="auto", metavar="S|auto|none",
+                   help="resample faster data to S seconds, anti-aliased (auto: to 1 s when "
+                        "sampled faster)")
+
+
+def read_options(args) -> dict:
+    """Keyword arguments of :func:`read_frequency` from parsed CLI options."""
+    res = getattr(args, "resample", "auto")
+    if isinstance(res, str) and res.lower() not in ("auto", "none", "no"):
+        try:
+            res = float(res)
+        except ValueError:
+            raise DataError(f"--resample {res!r}: give seconds, 'auto' or 'none'") from None
+    return dict(format=getattr(args, "format", "auto"), column=getattr(args, "column", None),
+                time_column=getattr(args, "time_column", None),
+                unit=getattr(args, "unit", "auto") or "auto", tz=getattr(args, "tz", None),
+                max_gap_s=getattr(args, "max_gap", 300.0),
+                long_gaps="interpolate" if getattr(args, "allow_long_gaps", False) else "split",
+                duplicates=getattr(args, "duplicates", "refuse"),
+                order=getattr(args, "order", "refuse"),
+                spike_band_hz=tuple(getattr(args, "spike_band", SPIKE_BAND_HZ)),
+                resample=res)
+
+
+def common_options(p: argparse.ArgumentParser) -> None:
+    """--json and the progress bar switches, on every command."""
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--progress", dest="progress", action="store_true",
+                   default=_progress_default(), help="show a progress bar (default: on a terminal)")
+    p.add_argument("--no-progress", dest="progress", action="store_false")

@@ -1,0 +1,78 @@
+"""``govjax pareto``: the front of GV travel against frequency std."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from ..analysis.pareto import pareto
+from ..report.figures import pareto_front as plot
+from ..report.text import format_front
+from .tune import add_tuner_options, problem_from_args
+
+
+def register(subparsers, common=None):
+    """Add ``govjax pareto`` to a CLI's sub-parsers."""
+    from . import options as cli
+
+    p = subparsers.add_parser(
+        "pareto", help="Pareto front of GV distance against frequency std, with the paper's "
+                       "settings",
+        description="Trace the trade-off between GV movement distance and closed-loop frequency "
+                    "std by epsilon constraints (warm-started along the front), re-evaluate "
+                    "every point exactly on the whole data, mark the paper's settings.")
+    cli.add_data_options(p)
+    cli.add_settings_options(p)
+    cli.add_numerics_options(p)
+    add_tuner_options(p)
+    p.set_defaults(iterations=30)
+    p.add_argument("--points", type=int, default=12, metavar="N", help="front points (12)")
+    p.add_argument("--std-max-pct", type=float, metavar="PCT",
+                   help="top of the front's std range, %% of the default's (default: 120 or the "
+                        "largest paper setting's std inside the bounds, +1)")
+    p.add_argument("--baselines", default="", metavar="LIST",
+                   help="also run these at the front's number of full simulations: random, "
+                        "nsga2 (comma-separated; nsga2 needs pymoo)")
+    p.add_argument("--baseline-seed", type=int, default=0,
+                   help="seed of the baselines (0)")
+    p.add_argument("--plot", metavar="OUT.png", help="write the front plot here")
+    p.add_argument("--json", nargs="?", const="-", metavar="OUT",
+                   help="write the result as JSON to OUT (no OUT or '-': print it)")
+    p.add_argument("--progress", dest="progress", action="store_true",
+                   default=sys.stderr.isatty(), help="show progress bars (default: on a terminal)")
+    p.add_argument("--no-progress", dest="progress", action="store_false")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args) -> dict:
+    from . import options as cli
+
+    if args.points < 2:
+        raise ValueError(f"--points {args.points}: a front needs at least 2 points")
+    rec = cli.load_record(args)
+    df, numerics, info = cli.prepared_input(args, rec)
+    base_names = [b.strip() for b in args.baselines.split(",") if b.strip()]
+    for b in base_names:
+        if b not in ("random", "nsga2"):
+            raise ValueError(f"unknown baseline {b!r} in --baselines; choose random, nsga2")
+    problem, start = problem_from_args(args, df, rec.interval_s, numerics)
+    res = pareto(df, n_points=args.points, iterations=args.iterations, baselines=base_names,
+                 std_max_rel=None if args.std_max_pct is None else args.std_max_pct / 100,
+                 seed=args.baseline_seed, problem=problem, start=start)
+    res["numerics"] = cli.numerics_info(numerics, info)
+    res["data"] = info
+    if args.plot:
+        plot(res, args.plot, title=f"Pareto front on {info['source'][:70]}")
+        res["files"] = [args.plot]
+    text = format_front(res)
+    if args.json and args.json != "-":
+        with open(args.json, "w") as fh:
+            json.dump(cli.jsonable(res), fh, indent=1, allow_nan=False)
+        res.setdefault("files", []).append(args.json)
+        print(text + f"\nwrote {', '.join(res['files'])}")
+    elif args.json == "-":
+        print(json.dumps(cli.jsonable(res), indent=1, allow_nan=False))
+    else:
+        print(text + (f"\nwrote {', '.join(res['files'])}" if res.get("files") else ""))
+    return res

@@ -1,0 +1,42 @@
+"""``govjax reproduce``: the paper's Table 3 or 4 beside the paper."""
+
+from __future__ import annotations
+
+import json
+import os
+
+from .._json import jsonable
+from ..report.figures import table_chart
+from .options import (add_data_options, add_numerics_options, emit, load_record, numerics_info,
+                      prepared_input)
+
+
+def register(sub, common) -> None:
+    p = sub.add_parser("reproduce", help="the paper's Table 3 or 4 side by side with the paper")
+    p.add_argument("--table", type=int, choices=[3, 4], required=True)
+    p.add_argument("--out", metavar="DIR", help="write tableN.md, tableN.json and tableN.png here")
+    add_data_options(p), add_numerics_options(p, threshold=1e-4), common(p)
+    p.set_defaults(func=run)
+
+
+def run(args):
+    from ..paper import reproduce
+
+    rec = load_record(args)
+    df, numerics, info = prepared_input(args, rec)
+    res = reproduce.reproduce_table(args.table, df, interval_s=rec.interval_s, numerics=numerics,
+                                    progress=args.progress, min_segment_s=args.min_segment)
+    res["data"] = info
+    res["numerics"] = numerics_info(numerics, info)
+    md = reproduce.markdown(res)
+    if args.out:
+        os.makedirs(args.out, exist_ok=True)
+        stem = os.path.join(args.out, f"table{args.table}")
+        with open(stem + ".md", "w") as fh:
+            fh.write(md)
+        with open(stem + ".json", "w") as fh:
+            json.dump(jsonable(res), fh, indent=2)
+        table_chart(res, stem + ".png")
+        res["files"] = [stem + ".md", stem + ".json", stem + ".png"]
+    emit(args, res, md + (f"\nwrote {', '.join(res['files'])}" if args.out else ""))
+    return res

@@ -1,0 +1,118 @@
+"""``govjax tune``: the least-wear setting under a bound on frequency std (or GV distance)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..analysis.tune import (DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE, Constraints, Problem, Proxy,
+                             Space, parse_bounds, parse_params, split_holdout, tune)
+from ..model import governor as gv
+from ..report.text import format_tune
+from . import options as cli
+
+
+def add_tuner_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("tuning")
+    g.add_argument("--params", default=",".join(DEFAULT_PARAMS),
+                   help="parameters to tune, comma-separated, from " + ",".join(TUNABLE)
+                        + f" (default {','.join(DEFAULT_PARAMS)}; bp only when asked)")
+    g.add_argument("--bounds", metavar="NAME=LO:HI,...",
+                   help="override parameter bounds, e.g. kp=0:5,ki=0.1:2 (defaults: "
+                        + ", ".join(f"{k} {v[0]:g}:{v[1]:g}" for k, v in DEFAULT_BOUNDS.items())
+                        + ")")
+    g.add_argument("--max-response-time", type=float, metavar="S",
+                   help="bound on the response time T_r of eq. (17) [s] (default: none)")
+    g.add_argument("--fcr", choices=["fcr-n", "fcr-d-up", "fcr-d-down"],
+                   help="keep only settings that pass this FCR product (linear Req. 8/9 in the "
+                        "optimisation, confirmed by the simulated tests)")
+    g.add_argument("--amount-weight", type=float, default=0.0, metavar="W",
+                   help="wear objective = distance/default + W * movements/default (default 0)")
+    g.add_argument("--iterations", type=int, default=40,
+                   help="optimiser iterations (tune 40; pareto 30, in two phases)")
+    g.add_argument("--proxy-dt", type=float, default=0.05, metavar="S",
+                   help="integration step of the smooth proxy the optimiser uses (0.05 s)")
+    g.add_argument("--proxy-days", default="3", metavar="D",
+                   help="days of data in the proxy, in 6 h windows spread over the record "
+                        "('all' for everything; default 3)")
+
+
+def proxy_from(args) -> Proxy:
+    days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
+    if days is not None and not days > 0:
+        raise ValueError(f"--proxy-days {args.proxy_days} must be > 0 or 'all'")
+    return Proxy(dt=args.proxy_dt, days=days)
+
+
+def problem_from_args(args, df, interval_s: float, numerics):
+    """The (Problem, start settings) that ``govjax tune`` and ``govjax pareto`` share: the
+    settings options are the start and the untuned values; --params, --bounds, the constraints,
+    the proxy and the amount weight as given."""
+    start = cli.settings_from(args)
+    gv.validate_settings(start)
+    space = Space.make(parse_params(args.params), parse_bounds(args.bounds), base=start)
+    space.check_start(start)
+    problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
+                      constraints=Constraints(args.max_response_time, args.fcr),
+                      proxy=proxy_from(args), amount_weight=args.amount_weight,
+                      progress=args.progress)
+    return problem, start
+
+
+def _bound_arg(v):
+    if v is None:
+        return None
+    if str(v).lower() == "default":
+        return "default"
+    try:
+        return float(v)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{v!r} is not a number (or 'default')") from None
+
+
+def register(subparsers, common=None):
+    """Add ``govjax tune`` to a CLI's sub-parsers."""
+    p = subparsers.add_parser(
+        "tune", help="the best setting under a bound on frequency std (or GV distance)",
+        description="Minimise the GV movement distance subject to --max-freq-std (or the "
+                    "frequency std subject to --max-distance); the result is re-evaluated in "
+                    "exact mode on the whole data.")
+    cli.add_data_options(p)
+    cli.add_settings_options(p)
+    cli.add_numerics_options(p)
+    add_tuner_options(p)
+    g = p.add_argument_group("the bound (one of)")
+    m = g.add_mutually_exclusive_group(required=True)
+    m.add_argument("--max-freq-std", type=_bound_arg, metavar="HZ",
+                   help="closed-loop frequency std at most HZ ('default': the default "
+                        "settings' std on the same data)")
+    m.add_argument("--max-distance", type=_bound_arg, metavar="PU",
+                   help="GV movement distance at most PU strokes ('default': the defaults')")
+    p.add_argument("--holdout-days", type=float, metavar="D",
+                   help="hold the last D days out of tuning and report the tuned and default "
+                        "settings' exact figures on them")
+    if common is not None:
+        common(p)
+    else:
+        p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args) -> dict:
+    rec = cli.load_record(args)
+    tune_rec, hold_rec = split_holdout(rec, args.holdout_days)
+    df, numerics, info = cli.prepared_input(args, tune_rec)
+    hold_df = None
+    if hold_rec is not None:
+        hold_df, _, hold_info = cli.scan_input(args, hold_rec)
+    problem, start = problem_from_args(args, df, tune_rec.interval_s, numerics)
+    res = tune(df, interval_s=tune_rec.interval_s, numerics=numerics,
+               max_freq_std=args.max_freq_std, max_distance=args.max_distance,
+               iterations=args.iterations, holdout=hold_df, problem=problem,
+               progress=args.progress, start=start)
+    res["numerics"] = cli.numerics_info(numerics, info)
+    res["data"] = info
+    if hold_rec is not None:
+        res["holdout"]["data"] = hold_info
+    cli.emit(args, res, format_tune(res))
+    return res

@@ -1,0 +1,82 @@
+"""The lumped Nordic power system (paper Figures 6-7, equations (2)-(4), Table 2).
+
+- Plant, eq. (2):      dP_m = P(s) y,  P(s) = K (1 - Tw s) / (1 + 0.5 Tw s) = K (3 / (1 + 0.5 Tw s) - 2)
+- Grid, eq. (3):       df   = G(s) (dP_m - dP_L),  G(s) = 1 / (M s + D)
+- Grid inverse, eq. (4): dP_L = P(s) y_meas - G_r(s) df_meas,  G_r(s) = (M s + D) / (tp s + 1)
+
+All in pu (df = (f - 50) / 50). Discretisation with step dt:
+
+- the plant's lag is exact for y held over the step ending at the sample (no added delay);
+- the grid is exact for the net power held over the step: df[k+1] = a df[k] + (1 - a)/D (dP_m - dP_L)[k],
+  a = exp(-dt D / M);
+- the grid inverse is the exact inverse of that discretised grid,
+  w[k] = D / (1 - a) (df[k+1] - a df[k]), followed by the discretised pole 1/(tp s + 1)
+  (docs/model.md: discretising G_r(s) on its own leaves ~5 % of a 26 s mode uncancelled).
+
+By construction, the closed loop with the default settings driven by this dP_L gives back the
+measured frequency, up to the tp pole.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+
+from ..model import filters
+
+
+class GridParams(NamedTuple):
+    """Parameters of the plant and the grid (Table 2). Static: hashable floats."""
+
+    k: float = 0.4
+    """K, plant scaling factor [pu] = 10 x b_p with the default b_p 0.04. Kept fixed when a
+    setting changes b_p, so that b_p changes the system's regulating strength (Section 3.1)."""
+    tw: float = 1.5
+    """T_w, water time constant [s]."""
+    m: float = 13.0
+    """M, system inertia [s]."""
+    d: float = 0.5
+    """D, load damping constant [pu]."""
+    tp: float = 0.1
+    """t_p, time constant of the grid inverse's noise pole [s] (Section 2.1.3)."""
+
+
+def validate_grid(g: GridParams) -> None:
+    bad = [f"{k} = {v} must be > 0" for k, v in g._asdict().items()
+           if not (math.isfinite(v) and v > 0)]
+    if bad:
+        raise ValueError("invalid grid parameters: " + "; ".join(bad))
+
+
+class GridCoeffs(NamedTuple):
+    a_plant: float  # exp(-dt / (0.5 Tw))
+    a_grid: float   # exp(-dt D / M)
+    a_pole: float   # exp(-dt / tp)
+
+
+def coefficients(g: GridParams, dt: float) -> GridCoeffs:
+    return GridCoeffs(math.exp(-dt / (0.5 * g.tw)), math.exp(-dt * g.d / g.m),
+                      math.exp(-dt / g.tp))
+
+
+def plant_step(q, y, g: GridParams, c: GridCoeffs):
+    """Plant P(s) on the GVO y: returns (lag state q, mechanical power dP_m [pu])."""
+    q = filters.first_order(q, y, c.a_plant)
+    return q, g.k * (3.0 * q - 2.0 * y)
+
+
+def grid_step(df, net_power, g: GridParams, c: GridCoeffs):
+    """Grid G(s) = 1/(M s + D): df[k+1] from df[k] and dP_m - dP_L held over the step."""
+    return c.a_grid * df + (1.0 - c.a_grid) / g.d * net_power
+
+
+def inverse_net_power(df_now, df_next, g: GridParams, c: GridCoeffs):
+    """Exact inverse of ``grid_step``: the net power dP_m - dP_L that moves df_now to df_next."""
+    return g.d / (1.0 - c.a_grid) * (df_next - c.a_grid * df_now)
+
+
+def load_disturbance_step(w_f, df_now, df_next, dpm_ref, g: GridParams, c: GridCoeffs):
+    """One step of the grid inverse, eq. (4). Returns (pole state, dP_L [pu])."""
+    w_f = filters.first_order(w_f, inverse_net_power(df_now, df_next, g, c), c.a_pole)
+    return w_f, dpm_ref - w_f

@@ -1,0 +1,201 @@
+"""Tables 3 and 4 of the paper, recomputed side by side with the printed values.
+
+Each row: the formula columns (eq. (16) with (6) and (10)-(15); (17) for Table 3), the four
+simulated figures in exact mode (movement distance and amount of the governor driven by the
+measured frequency; 50 - mean and standard deviation of the closed-loop Nordic frequency), the
+same as % of the default row, and the paper's printed values.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+
+from ..paper import formulas
+
+from ..paper import tables as paper
+from ..model.governor import GovernorParams
+from ..sim.scan import Numerics, result_dict, simulate
+
+SIM_KEYS = ("distance_pu", "movements", "freq_mean_offset_hz", "freq_std_hz")
+# Numerics with which the paper's amounts were matched best (docs/model.md): output at 0.2 s,
+# threshold 1e-4 pu.
+REPRODUCE_NUMERICS = Numerics(dt=0.01, output_step=0.2, threshold=1e-4)
+
+
+def settings_dict(p: GovernorParams) -> dict:
+    return {k: float(v) for k, v in p._asdict().items()}
+
+
+def _formula_columns(table: int, p: GovernorParams) -> dict:
+    if table == 3:
+        d = formulas.distance(p.kp, p.ki, p.bp, amplitude=formulas.AMPLITUDE_TABLE3)
+        d0 = formulas.distance(amplitude=formulas.AMPLITUDE_TABLE3)
+        tr, tr0 = formulas.response_time(p.kp, p.ki, p.bp), formulas.response_time()
+        # the paper's percentages come from distances rounded to 0.01 stroke (docs/model.md)
+        return dict(formula_distance_pu=float(d),
+                    formula_pct=round(d, 2) / round(d0, 2) * 100.0,
+                    formula_df_pct=None, response_time_s=float(tr),
+                    response_time_pct=float(tr / tr0 * 100.0))
+    g1, g2 = formulas.filter_gains(p.dead_zone, p.floating_dead_zone, p.tf,
+                                   amplitude=formulas.AMPLITUDE_TABLE4)
+    has_df = p.tf == 0.0  # (13)/(15) are describing functions of the non-linear filters
+    d = formulas.distance(p.kp, p.ki, p.bp, gf=g1, amplitude=formulas.AMPLITUDE_TABLE4)
+    return dict(formula_distance_pu=float(d), formula_pct=g1 * 100.0,
+                formula_df_pct=g2 * 100.0 if has_df else None,
+                response_time_s=float(formulas.response_time(p.kp, p.ki, p.bp)),
+                response_time_pct=None)
+
+
+def reproduce_table(table: int, df, *, interval_s: float = 1.0,
+                    numerics: Numerics = REPRODUCE_NUMERICS, progress: bool = False,
+                    min_segment_s: float = 60.0) -> dict:
+    """Simulate every row of Table ``table`` (3 or 4) on ``df`` [pu] and compare to the paper.
+
+    ``df`` may be a list of arrays, the segments of a record split by long gaps: each row is
+    then simulated segment by segment and summed (:func:`govjax.segments.simulate_dfs`)."""
+    if table not in paper.TABLES:
+        raise ValueError(f"table must be 3 or 4, got {table!r}")
+    rows_in = paper.TABLES[table]
+    it = rows_in
+    if progress:
+        from tqdm.auto import tqdm
+
+        it = tqdm(rows_in, desc=f"Table {table}", unit="row")
+    if isinstance(df, (list, tuple)):
+        from ..sim.segments import simulate_dfs
+
+        sims = [simulate_dfs(df, r.settings, interval_s=interval_s, numerics=numerics,
+                             min_segment_s=min_segment_s).as_dict() for r in it]
+    else:
+        sims = [result_dict(simulate(df, r.settings, interval_s=interval_s, numerics=numerics))
+                for r in it]
+    base = sims[0]
+    rows = []
+    for r, sim in zip(rows_in, sims):
+        row = dict(label=r.label, settings=settings_dict(r.settings))
+        row.update(_formula_columns(table, r.settings))
+        row["sim"] = {k: sim[k] for k in SIM_KEYS}
+        row["sim_extra"] = {k: sim[k] for k in sim if k not in SIM_KEYS and k != "segments"}
+        if "segments" in sim:
+            row["segments"] = {k: v for k, v in sim["segments"].items() if k != "per_segment"}
+        row["sim_pct"] = {k: _pct(sim[k], base[k]) for k in SIM_KEYS}
+        row["paper"] = dict(formula_pct=r.formula_pct, formula_df_pct=r.formula_df_pct,
+                            response_time_pct=r.response_time_pct,
+                            distance_pct=r.distance_pct, movements_pct=r.movements_pct,
+                            mean_offset_pct=r.mean_offset_pct, std_pct=r.std_pct)
+        rows.append(row)
+    out = dict(table=table, rows=rows, numerics=numerics.as_dict(),
+               paper_default_abs=paper.DEFAULT_ABS, findings=findings(table, rows))
+    return out
+
+
+def _pct(v, base) -> Optional[float]:
+    if base == 0 or not math.isfinite(base) or not math.isfinite(v):
+        return None
+    return float(v / base * 100.0)
+
+
+def findings(table: int, rows: list) -> dict:
+    """The paper's qualitative findings, checked on the simulated rows (True = holds)."""
+    pct = [r["sim_pct"] for r in rows]
+    if table == 3:
+        d = [p["distance_pu"] for p in pct]
+        m = [p["movements"] for p in pct]
+        kk = [(r["settings"]["kp"], r["settings"]["ki"]) for r in rows]
+        paper_d = [r["paper"]["distance_pct"] for r in rows]
+        # The paper: "larger values of Kp and Ki lead to longer movement distance". Its own
+        # rows 2 and 6 (Ki 0.833, Kp 2 vs 1) go the other way by 0.6 %, so the check is the
+        # part that the paper's table bears out: a larger Ki at the same Kp, or Kp and Ki
+        # larger together, gives a longer distance.
+        pairs = [(i, j) for i in range(len(kk)) for j in range(len(kk))
+                 if (kk[i][0] == kk[j][0] and kk[i][1] < kk[j][1])
+                 or (kk[i][0] < kk[j][0] and kk[i][1] < kk[j][1])]
+        return {
+            "larger_kp_ki_longer_distance": all(d[i] < d[j] for i, j in pairs),
+            "distance_order_as_paper": list(np.argsort(d)) == list(np.argsort(paper_d)),
+            "row5_most_movements": int(np.argmax(m)) == 4,
+            "row5_not_longest_distance": int(np.argmax(d)) != 4,
+        }
+    lab = [r["label"] for r in rows]
+    dz = [i for i, s in enumerate(lab) if s.startswith("Dead zone")]
+    fdz = [i for i, s in enumerate(lab) if s.startswith("Floating")]
+    lin = [i for i, s in enumerate(lab) if s.startswith("Linear")]
+    change = [abs(p["distance_pu"] - 100.0) for p in pct]
+    return {
+        "fdz_fewer_movements_than_dz": all(pct[f]["movements"] < pct[z]["movements"]
+                                           for z, f in zip(dz, fdz)),
+        "fdz_better_freq_std_than_dz": all(pct[f]["freq_std_hz"] < pct[z]["freq_std_hz"]
+                                           for z, f in zip(dz, fdz)),
+        "linear_filter_changes_distance_least": max(change[i] for i in lin)
+        < min(change[i] for i in dz + fdz),
+    }
+
+
+def _fmt(v, nd=2, pct=False):
+    if v is None:
+        return "-"
+    if pct:
+        return f"{v:.{nd}f} %"
+    return f"{v:.{nd}f}"
+
+
+def markdown(res: dict, title: Optional[str] = None) -> str:
+    """The table as Markdown: simulated (this run) next to the paper, relative to the default row."""
+    t = res["table"]
+    lines = [f"### {title or f'Table {t}'}", ""]
+    if t == 3:
+        head = ["No.", "Kp", "Ki", "D_y-2 (16)", "paper", "T_r (17)", "paper",
+                "distance", "paper", "amount", "paper", "50-mean", "paper", "std", "paper"]
+    else:
+        head = ["Filter", "setting", "(10)-(12)", "paper", "(13)/(15)", "paper",
+                "distance", "paper", "amount", "paper", "50-mean", "paper", "std", "paper"]
+    lines.append("| " + " | ".join(head) + " |")
+    lines.append("|" + "---|" * len(head))
+    for i, r in enumerate(res["rows"]):
+        s, sp, pp = r["settings"], r["sim_pct"], r["paper"]
+        if t == 3:
+            cells = [str(i + 1), f"{s['kp']:.1f}", f"{s['ki']:.3f}",
+                     _fmt(r["formula_pct"], pct=True), _fmt(pp["formula_pct"], pct=True),
+                     _fmt(r["response_time_pct"], pct=True), _fmt(pp["response_time_pct"], pct=True)]
+        else:
+            cells = [r["label"], _setting_text(s), _fmt(r["formula_pct"], pct=True),
+                     _fmt(pp["formula_pct"], pct=True), _fmt(r["formula_df_pct"], pct=True),
+                     _fmt(pp["formula_df_pct"], pct=True)]
+        cells += [_fmt(sp["distance_pu"], 1, True), _fmt(pp["distance_pct"], 1, True),
+                  _fmt(sp["movements"], 1, True), _fmt(pp["movements_pct"], 1, True),
+                  _fmt(sp["freq_mean_offset_hz"], 1, True), _fmt(pp["mean_offset_pct"], 1, True),
+                  _fmt(sp["freq_std_hz"], 1, True), _fmt(pp["std_pct"], 1, True)]
+        lines.append("| " + " | ".join(cells) + " |")
+    b = res["rows"][0]
+    lines += ["", f"Default row, absolute: formula {b['formula_distance_pu']:.1f} strokes; simulated "
+              f"{b['sim']['distance_pu']:.2f} strokes, {b['sim']['movements']:.0f} movements, "
+              f"50 - mean {b['sim']['freq_mean_offset_hz']:.3e} Hz, std {b['sim']['freq_std_hz']:.4f} Hz "
+              f"(paper, one month: 245.8 strokes, 73710, 1.552e-04 Hz, 0.0429 Hz)."]
+    n = res["numerics"]
+    data = res.get("data", {})
+    lines.append(
+        f"Numerics: dt {n['dt_s']} s, input {data.get('input_interp_used') or n['input_interp']}, "
+        f"GVO counted at {n['output_step_s']} s, threshold {n['threshold_pu']} pu; frequency "
+        "statistics at the input samples.")
+    if data.get("source"):
+        lines.append(f"Data: {data['source']}.")
+    f = res.get("findings", {})
+    if f:
+        lines.append("Paper's findings on this run: " + ", ".join(
+            f"{k.replace('_', ' ')}: {'yes' if v else 'NO'}" for k, v in f.items()) + ".")
+    return "\n".join(lines) + "\n"
+
+
+def _setting_text(s: dict) -> str:
+    if s["dead_zone"]:
+        return f"+-{s['dead_zone'] * 100:.2f} %"
+    if s["floating_dead_zone"]:
+        return f"2x{s['floating_dead_zone'] * 50:.2f} %"
+    if s["tf"]:
+        return f"Tf {s['tf']:.1f} s"
+    return "-"
+
+

@@ -1,0 +1,2 @@
+"""Report layer: every figure (the only place that imports matplotlib), text formatting and the
+HTML/Markdown report."""

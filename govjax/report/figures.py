@@ -1,0 +1,290 @@
+"""Figures a person would rather look at than read: spectra and hour-long traces."""
+
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+
+
+def pyplot():
+    """matplotlib.pyplot on the non-interactive Agg backend (files only, no screen needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save(fig, path, dpi: int = 110):
+    """Lay out, write and close a figure; returns the path."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return path
+
+
+
+
+def spectrum(freq_hz, amplitude, dominant_period_s, path, title="", band_s=(10.0, 200.0)):
+    """Single-sided amplitude spectrum (paper Figure 9): the whole spectrum on log axes, and
+    the band where the dominant period is sought, with the peak marked."""
+    plt = pyplot()
+    fig, (ax, az) = plt.subplots(1, 2, figsize=(13, 4.8), gridspec_kw=dict(width_ratios=[1.3, 1]))
+    keep = freq_hz > 0
+    f, a = freq_hz[keep], amplitude[keep] * 1000.0
+    f_dom = 1.0 / dominant_period_s
+    lo, hi = 1.0 / band_s[1], 1.0 / band_s[0]
+    ax.loglog(f, a, lw=0.5, color="#1f77b4")
+    ax.axvspan(lo, hi, color="#ffdd99", alpha=0.4, label=f"band {band_s[0]:g}-{band_s[1]:g} s")
+    ax.axvline(f_dom, color="#d62728", ls="--", lw=1, label=f"dominant {dominant_period_s:.1f} s")
+    ax.set_xlabel("frequency of the variation [Hz]")
+    ax.set_ylabel("amplitude [mHz]")
+    ax.set_title("whole record", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    inb = (f >= lo * 0.8) & (f <= hi * 1.2)
+    az.plot(f[inb], a[inb], lw=0.6, color="#1f77b4")
+    az.axvline(f_dom, color="#d62728", ls="--", lw=1)
+    az.annotate(f"{dominant_period_s:.1f} s ({f_dom:.4f} Hz)", xy=(f_dom, a[inb].max() * 0.95),
+                xytext=(6, 0), textcoords="offset points", color="#d62728")
+    az.set_xlabel("frequency of the variation [Hz]")
+    az.set_title(f"periods {band_s[0]:g}-{band_s[1]:g} s", fontsize=10)
+    az.grid(alpha=0.3)
+    fig.suptitle("Single-sided amplitude spectrum of the grid frequency" + (f": {title}" if title else ""),
+                 fontsize=10)
+    return save(fig, path)
+
+
+def trace(tr: dict, path, title=""):
+    """Frequency (measured and closed loop), GVO and load disturbance over a window."""
+    plt = pyplot()
+    t = tr["t_s"] - tr["t_s"][0]
+    unit, scale = ("min", 60.0) if t[-1] > 600 else ("s", 1.0)
+    fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
+    ax = axes[0]
+    ax.plot(t / scale, tr["f_meas_hz"], lw=0.8, color="#555555", label="measured (input)")
+    ax.plot(t / scale, tr["f_cl_hz"], lw=0.8, color="#1f77b4", label="closed loop, these settings")
+    ax.axhline(50, color="k", lw=0.5)
+    ax.set_ylabel("frequency [Hz]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[1]
+    ax.plot(t / scale, tr["y_ref"] * 100, lw=0.8, color="#999999", label="defaults (Table 1)")
+    ax.plot(t / scale, tr["y_open"] * 100, lw=0.8, color="#d62728", label="these settings")
+    ax.set_ylabel("GVO deviation [% stroke]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax = axes[2]
+    ax.plot(t / scale, tr["dpl"], lw=0.6, color="#2ca02c")
+    ax.set_ylabel("load disturbance dP_L [pu]")
+    ax.set_xlabel(f"time from {tr['t_s'][0]:.0f} s [{unit}]")
+    for a in axes:
+        a.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return save(fig, path)
+
+
+def pareto_front(result: dict, path: str, title: Optional[str] = None) -> None:
+
+    plt = pyplot()
+
+    fig, ax = plt.subplots(figsize=(10, 6.5))
+    for name, b in (result.get("baselines") or {}).items():
+        allp = np.array([[e["distance_pu"], e["freq_std_hz"]] for e in b["all_points"]]).reshape(-1, 2)
+        fr = np.array(sorted([[p["distance_pu"], p["freq_std_hz"]] for p in b["front"]])).reshape(-1, 2)
+        color = "tab:gray" if "random" in name else "tab:purple"
+        ax.scatter(allp[:, 0], allp[:, 1], s=6, color=color, alpha=0.25, zorder=1)
+        if len(fr):
+            ax.step(fr[:, 0], fr[:, 1], where="post", color=color, lw=1.2, alpha=0.9, zorder=2,
+                    label=f"{b['method']}: front of {b['simulations']} full simulations "
+                          f"(HV {b['hypervolume']:.3f})")
+    pts = result["points"]
+    fr = np.array([[p["distance_pu"], p["freq_std_hz"]] for p in pts]).reshape(-1, 2)
+    hv = result.get("hypervolume", {}).get("values", {}).get("gradient")
+    lab = f"gradient front ({len(pts)} points)"
+    if hv is not None:
+        lab += f" (HV {hv:.3f})"
+    ax.plot(fr[:, 0], fr[:, 1], "-o", color="tab:blue", ms=6, lw=2, zorder=4, label=lab)
+    for i, (x, y) in enumerate(fr):
+        ax.annotate(str(i + 1), (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8,
+                    color="tab:blue", zorder=5)
+    fcr_name = result.get("fcr")
+    paper_labels = []
+    for q in result.get("paper", []):
+        x, y = q["distance_pu"], q["freq_std_hz"]
+        marker = "*" if q["short"] == "default" else ("s" if q["table"] == 3 else "^")
+        color = "black" if q["short"] == "default" else ("tab:red" if q["table"] == 3 else
+                                                         "tab:orange")
+        filled = q.get("fcr_passed", True)
+        ax.scatter([x], [y], marker=marker, s=160 if marker == "*" else 55, zorder=6,
+                   facecolors=color if filled else "white", edgecolors=color, linewidths=1.5)
+        txt = q["short"] + (f" ({fcr_name} ok)" if fcr_name and q.get("fcr_passed") else "")
+        paper_labels.append((x, y, txt, color))
+    pick = result.get("chosen")
+    if pick:
+        ax.scatter([pick["distance_pu"]], [pick["freq_std_hz"]], s=380, facecolors="none",
+                   edgecolors="tab:green", linewidths=2.5, zorder=7,
+                   label=f"chosen: least travel at the default's std or better "
+                         f"({pick['distance_pct'] - 100:+.1f} % distance)")
+    d = result["default"]
+    ax.axhline(d["freq_std_hz"], color="black", lw=0.7, ls=":", zorder=0)
+    ax.axvline(d["distance_pu"], color="black", lw=0.7, ls=":", zorder=0)
+    from matplotlib.lines import Line2D
+
+    handles, labels = ax.get_legend_handles_labels()
+    extra = [Line2D([], [], marker="*", color="black", ls="", ms=12, label="default (Table 1)"),
+             Line2D([], [], marker="s", color="tab:red", ls="", label="Table 3 (PI settings)"),
+             Line2D([], [], marker="^", color="tab:orange", ls="", label="Table 4 (filters)")]
+    if fcr_name:
+        extra.append(Line2D([], [], marker="s", color="tab:red", mfc="white", ls="",
+                            label=f"hollow: fails {fcr_name} (simulated tests)"))
+    ax.legend(handles + extra, labels + [e.get_label() for e in extra], fontsize=8,
+              loc="upper right", framealpha=0.9)
+    ax.set_xlabel("GV movement distance [strokes]  (governor driven by the measured frequency)")
+    ax.set_ylabel("frequency standard deviation [Hz]  (closed-loop Nordic model)")
+    nu = result.get("numerics", {})
+    ttl = title or "Pareto front: guide-vane travel against frequency quality"
+    ax.set_title(ttl + f"\nexact mode, dt {nu.get('dt_s', '?')} s, input "
+                 f"{nu.get('input_interp', '?')}, GVO at {nu.get('output_step_s', '?')} s; "
+                 f"tuned: {', '.join(result.get('params', []))}", fontsize=10)
+    # keep the view on the front and the paper points (baselines' outliers clipped)
+    xs = np.concatenate([fr[:, 0], [q["distance_pu"] for q in result.get("paper", [])]])
+    ys = np.concatenate([fr[:, 1], [q["freq_std_hz"] for q in result.get("paper", [])]])
+    if len(xs):
+        dx, dy = xs.max() - xs.min(), ys.max() - ys.min()
+        ax.set_xlim(max(0.0, xs.min() - 0.08 * dx), xs.max() + 0.08 * dx)
+        ax.set_ylim(ys.min() - 0.06 * dy, ys.max() + 0.06 * dy)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    _place_labels(ax, paper_labels, fr)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _place_labels(ax, labels, front_xy) -> None:
+    """Annotate points greedily at the candidate offset farthest from the markers and the labels
+    already placed (display coordinates), with a thin leader line when pushed away."""
+    fig = ax.figure
+    fig.canvas.draw()
+    tr = ax.transData
+    obstacles = [tuple(tr.transform((x, y))) for x, y, _, _ in labels]
+    obstacles += [tuple(tr.transform(tuple(p))) for p in np.asarray(front_xy).reshape(-1, 2)]
+    placed = []
+    cands = [(8, -12), (8, 6), (-8, 6), (-8, -12), (14, -2), (-14, -2), (0, 14), (0, -20),
+             (22, -22), (22, 16), (-22, 16), (-22, -22), (34, 0), (-34, 0)]
+    order = sorted(range(len(labels)), key=lambda i: tr.transform(labels[i][:2])[0])
+    for i in order:
+        x, y, txt, color = labels[i]
+        px, py = tr.transform((x, y))
+        w = 5.5 * len(txt)
+        best, best_score = cands[0], -np.inf
+        for dx, dy in cands:
+            cx = px + dx + (w / 2 if dx >= 0 else -w / 2)
+            cy = py + dy + 4
+            d_obs = min([math.hypot((cx - ox) / (w / 2 + 6), (cy - oy) / 10)
+                         for ox, oy in obstacles if (ox, oy) != (px, py)] + [9.0])
+            d_lab = min([math.hypot((cx - lx) / ((w + lw) / 2 + 4), (cy - ly) / 12)
+                         for lx, ly, lw in placed] + [9.0])
+            score = min(d_obs, d_lab) - 0.02 * math.hypot(dx, dy)
+            if score > best_score:
+                best, best_score = (dx, dy), score
+        dx, dy = best
+        far = math.hypot(dx, dy) > 13
+        ax.annotate(txt, (x, y), xytext=(dx, dy), textcoords="offset points", fontsize=7.5,
+                    color=color, zorder=6, ha="left" if dx >= 0 else "right",
+                    arrowprops=dict(arrowstyle="-", color=color, lw=0.5, alpha=0.6)
+                    if far else None)
+        placed.append((px + dx + (w / 2 if dx >= 0 else -w / 2), py + dy + 4, w))
+
+
+def plot_sweep(summary: dict, path, title: str = "") -> str:
+    from ..analysis.gvo import PAPER_THRESHOLD
+
+    """Movement distance and amount against the threshold (paper Figure 5)."""
+    plt = pyplot()
+    sw = summary["sweep"]
+    th = np.asarray(sw["threshold_pu"], float)
+    pos = th > 0
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, key, lab, col in ((a1, "distance_pu", "movement distance [strokes]", "#1f77b4"),
+                              (a2, "amount", "movement amount", "#d62728")):
+        v = np.asarray(sw[key], float)
+        ax.semilogx(th[pos], v[pos], "o-", ms=3, color=col)
+        if (~pos).any():
+            ax.axhline(v[~pos][0], color=col, ls=":", lw=1, label="threshold 0")
+        ax.axvline(PAPER_THRESHOLD, color="k", ls="--", lw=0.8, label="1e-4 pu (paper)")
+        ax.set_xlabel("threshold [pu of stroke]")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.suptitle((title or summary.get("source", "")) + f"\nmeasured GVO, counted at "
+                 f"{summary['sampling_s']:g} s over {summary['duration_s'] / 3600:.1f} h",
+                 fontsize=10)
+    return save(fig, path)
+
+
+def plot_compare(cmp: dict, path, title: str = "") -> str:
+    """Measured and simulated GVO over the same interval (paper Figure 4)."""
+    plt = pyplot()
+    tr = cmp["traces"]
+    t = np.asarray(tr["t_s"], float)
+    unit, sc = ("min", 60.0) if t[-1] > 600 else ("s", 1.0)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(11, 6.5), sharex=True,
+                                 gridspec_kw=dict(height_ratios=[1, 1.4]))
+    a1.plot(t / sc, tr["f_hz"], lw=0.8, color="#555555")
+    a1.axhline(50, color="k", lw=0.5)
+    a1.set_ylabel("measured frequency [Hz]")
+    a2.plot(t / sc, np.asarray(tr["y_measured"]) * 100, lw=0.9, color="#2ca02c",
+            label=f"measured (movements {cmp['measured']['amount']}, "
+                  f"{cmp['measured']['distance_pu']:.3f} strokes)")
+    a2.plot(t / sc, np.asarray(tr["y_simulated"]) * 100, lw=0.9, color="#d62728",
+            label=f"simulated (movements {cmp['simulated']['amount']}, "
+                  f"{cmp['simulated']['distance_pu']:.3f} strokes)")
+    a2.set_ylabel("GVO deviation from its mean [% stroke]")
+    a2.set_xlabel(f"time from {cmp['start'] or 'the start'} [{unit}]")
+    a2.legend(fontsize=8, loc="upper right")
+    for a in (a1, a2):
+        a.grid(alpha=0.3)
+    fig.suptitle((title + "\n" if title else "") + f"RMS difference "
+                 f"{cmp['rms_difference_pu'] * 100:.3f} % stroke, correlation "
+                 f"{cmp['correlation']:.2f}; threshold {cmp['threshold_pu']:g} pu, counted at "
+                 f"{cmp['sampling_s']:g} s", fontsize=10)
+    return save(fig, path)
+
+
+def table_chart(res: dict, path: str, title: Optional[str] = None) -> str:
+    """Grouped bars: simulated % of the default row against the paper's, for each indicator."""
+
+    plt = pyplot()
+
+    rows = res["rows"]
+    names = ([f"{i + 1}: Kp {r['settings']['kp']:g}\nKi {r['settings']['ki']:.3f}"
+              for i, r in enumerate(rows)] if res["table"] == 3 else
+             [r["label"].replace("Floating dead zone", "FDZ").replace("Dead zone", "DZ")
+              .replace("Linear filter ", "") for r in rows])
+    panels = [("distance_pu", "distance_pct", "GV movement distance"),
+              ("movements", "movements_pct", "GV movement amount"),
+              ("freq_mean_offset_hz", "mean_offset_pct", "50 - mean frequency"),
+              ("freq_std_hz", "std_pct", "frequency standard deviation")]
+    fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
+    x = np.arange(len(rows))
+    for ax, (k, pk, label) in zip(axes.flat, panels):
+        sim = [r["sim_pct"][k] if r["sim_pct"][k] is not None else np.nan for r in rows]
+        pap = [r["paper"][pk] for r in rows]
+        ax.bar(x - 0.2, sim, 0.4, label="govjax (this run)", color="#1f77b4")
+        ax.bar(x + 0.2, pap, 0.4, label="paper", color="#bbbbbb", edgecolor="#555555")
+        ax.axhline(100, color="k", lw=0.8, ls=":")
+        ax.set_title(label)
+        ax.set_ylabel("% of default row")
+        ax.grid(axis="y", alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xticks(x)
+        ax.set_xticklabels(names, rotation=45 if res["table"] == 4 else 0, ha="right"
+                           if res["table"] == 4 else "center", fontsize=8)
+    axes[0, 0].legend(loc="lower left", framealpha=0.9)
+    n = res["numerics"]
+    fig.suptitle((title or f"Table {res['table']}") + f"  (dt {n['dt_s']} s, input "
+                 f"{res.get('data', {}).get('input_interp_used', n['input_interp'])}, output "
+                 f"{n['output_step_s']} s, threshold {n['threshold_pu']} pu)", fontsize=10)
+    return save(fig, path)

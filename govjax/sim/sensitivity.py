@@ -1,0 +1,146 @@
+"""Gradients of GV travel, movement amount and frequency quality through month-long scans.
+
+``gradients`` differentiates the smooth-mode simulation (``mode="smooth"``, a temperature in pu)
+with respect to any of the settings ``kp, ki, tf, dead_zone, floating_dead_zone`` (and ``bp``
+if asked), in one of two ways:
+
+- ``method="forward"`` (default): forward mode (``jax.jacfwd``: one pass carrying one tangent
+  per parameter). Memory does not grow with the horizon; cost grows with the number of
+  parameters. Use it for the usual handful of settings, and always for long records.
+- ``method="reverse"``: reverse mode (``jax.jacrev``) with the scan checkpointed in chunks of
+  ~sqrt(n) input intervals: the forward pass keeps only the carries at chunk boundaries and
+  each chunk is recomputed in the backward pass, so memory grows like sqrt(n) steps. Cost does
+  not grow with the number of parameters but with the number of outputs; use it when you
+  differentiate one or two objectives with respect to many parameters.
+
+Both give the same numbers (to ~1e-12 relative); the compiled function is cached, so a second
+call with new parameter values does not recompile.
+
+>>> import numpy as np, govjax
+>>> from govjax.sensitivity import gradients
+>>> df = 0.0003 * np.sin(2 * np.pi * np.arange(601.0) / 60)
+>>> g = gradients(df, temperature=1e-6)
+>>> g["grad"]["distance_pu"]["kp"] > 0
+True
+"""
+
+from __future__ import annotations
+
+import math
+from functools import partial
+from typing import Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..model.governor import GovernorParams, Mechanics, validate_settings
+from ..model.grid import GridParams
+from ..sim.scan import Numerics, make_config, simulate_traced
+
+WRT = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone")
+OUTPUTS = ("distance_pu", "freq_std_hz", "movements")
+UNITS = {"kp": "pu/pu", "ki": "1/s", "bp": "pu/pu", "tf": "s", "dead_zone": "pu",
+         "floating_dead_zone": "pu"}
+METHODS = ("forward", "reverse")
+DEFAULT_TEMPERATURE = 1e-6
+
+
+def _objective(theta, base: GovernorParams, df, temperature, cfg, wrt, outputs, chunk,
+               checkpoint, weights=None):
+    p = base._replace(**{k: theta[i] for i, k in enumerate(wrt)})
+    r = simulate_traced(p, df, cfg, temperature, chunk_intervals=chunk, checkpoint=checkpoint)
+    out = jnp.stack([getattr(r, o) for o in outputs])
+    if weights is not None:
+        return jnp.dot(weights, out)[None]
+    return out
+
+
+@partial(jax.jit, static_argnames=("cfg", "wrt", "outputs", "chunk", "method"))
+def _value_and_jacobian(theta, base, df, temperature, weights=None, *, cfg, wrt, outputs, chunk,
+                        method):
+    if method == "forward":
+        f = partial(_objective, base=base, df=df, temperature=temperature, cfg=cfg, wrt=wrt,
+                    outputs=outputs, chunk=chunk, checkpoint=False, weights=weights)
+        basis = jnp.eye(theta.shape[0], dtype=theta.dtype)
+        value, jac_t = jax.vmap(lambda t: jax.jvp(f, (theta,), (t,)), out_axes=(None, 0))(basis)
+        return value, jac_t.T
+    f = partial(_objective, base=base, df=df, temperature=temperature, cfg=cfg, wrt=wrt,
+                outputs=outputs, chunk=chunk, checkpoint=True, weights=weights)
+    value, vjp = jax.vjp(f, theta)
+    (jac,) = jax.vmap(vjp)(jnp.eye(value.shape[0], dtype=value.dtype))
+    return value, jac
+
+
+def default_chunk(n_intervals: int, method: str) -> int:
+    """Chunk length of the outer scan: ~sqrt(n) for checkpointed reverse mode."""
+    if method == "reverse":
+        return max(1, int(math.ceil(math.sqrt(n_intervals))))
+    return min(3600, max(1, n_intervals))
+
+
+def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
+              numerics: Numerics = Numerics(), temperature: float = DEFAULT_TEMPERATURE,
+              method: str = "forward", wrt: Sequence[str] = WRT,
+              outputs: Sequence[str] = OUTPUTS, mech: Mechanics = Mechanics(),
+              grid: GridParams = GridParams(), mode: str = "smooth",
+              chunk_intervals: int | None = None, weights: dict | None = None) -> dict:
+    """Smooth-mode values and derivatives d(output)/d(setting), each in its own units.
+
+    Returns ``{"values": {output: v}, "grad": {output: {param: d}}, "units": {...},
+    "method": ..., "temperature": ...}``. Outputs are any of ``distance_pu``, ``freq_std_hz``,
+    ``movements`` (the smooth count; see ``metrics.smooth_movement_step``); a closed loop is
+    only simulated when ``freq_std_hz`` is asked for.
+
+    ``weights`` ({output: w}) asks instead for the gradient of one scalar, sum w * output (an
+    optimiser's objective): reverse mode then needs a single backward pass. The result has the
+    key ``"objective"`` in ``values`` and ``grad``.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    wrt, outputs = tuple(wrt), tuple(outputs)
+    for k in wrt:
+        if k not in UNITS:
+            raise ValueError(f"cannot differentiate with respect to {k!r}; choose from {tuple(UNITS)}")
+    for o in outputs:
+        if o not in OUTPUTS:
+            raise ValueError(f"unknown output {o!r}; choose from {OUTPUTS}")
+    if mode == "exact":
+        raise ValueError("gradients need mode='smooth' (exact mode is not differentiable)")
+    if not (temperature > 0 and math.isfinite(temperature)):
+        raise ValueError(f"temperature = {temperature} must be > 0 pu in smooth mode (e.g. 1e-6)")
+    validate_settings(params, mech)
+    df = np.asarray(df, np.float64)
+    if df.ndim != 1 or df.size < 2 or not np.all(np.isfinite(df)):
+        raise ValueError("df must be a finite 1-D record of at least two samples [pu]")
+    need_open = any(o in ("distance_pu", "movements") for o in outputs)
+    need_closed = "freq_std_hz" in outputs
+    cfg = make_config(interval_s, numerics, mech, grid, mode, need_open, need_closed)
+    n = df.size - 1
+    chunk = chunk_intervals or default_chunk(n, method)
+    base = GovernorParams(*[jnp.asarray(float(v), jnp.float64) for v in params])
+    theta = jnp.asarray([float(getattr(params, k)) for k in wrt], jnp.float64)
+    w = None
+    if weights is not None:
+        unknown = set(weights) - set(outputs)
+        if unknown:
+            raise ValueError(f"weights name outputs {sorted(unknown)} not in outputs {outputs}")
+        w = jnp.asarray([float(weights.get(o, 0.0)) for o in outputs], jnp.float64)
+    value, jac = _value_and_jacobian(theta, base, jnp.asarray(df), jnp.asarray(temperature), w,
+                                     cfg=cfg, wrt=wrt, outputs=outputs, chunk=int(chunk),
+                                     method=method)
+    value, jac = np.asarray(value), np.asarray(jac)
+    if weights is not None:
+        outputs = ("objective",)
+    return dict(
+        values={o: float(value[i]) for i, o in enumerate(outputs)},
+        grad={o: {k: float(jac[i, j]) for j, k in enumerate(wrt)} for i, o in enumerate(outputs)},
+        units={o: {k: f"{_out_unit(o)} per {UNITS[k]}" for k in wrt} for o in outputs},
+        weights=weights,
+        method=method, temperature=float(temperature), mode=mode, chunk_intervals=int(chunk),
+    )
+
+
+def _out_unit(o: str) -> str:
+    return {"distance_pu": "pu", "freq_std_hz": "Hz", "movements": "movements",
+            "objective": "objective"}[o]
