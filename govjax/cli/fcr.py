@@ -6,9 +6,10 @@ import argparse
 import json
 
 from .._json import jsonable
-from ..analysis.fcr import (PRODUCTS, HydroTurbine, assess, format_report, format_summary,
-                            paper_summary)
+from ..analysis.fcr import PRODUCTS, assess, paper_summary
 from ..model.governor import GovernorParams, Mechanics
+from ..model.turbine import HydroTurbine
+from ..report.fcr_text import format_report, format_summary
 from .options import add_settings_options
 
 

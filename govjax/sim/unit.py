@@ -1,0 +1,57 @@
+"""The unit driven by a frequency profile from steady state: governor and turbine in open loop.
+
+No grid closes the loop: the control error e = -(f - 50)/50 [pu] is given (a test profile), the
+governor's step (``model.governor.governor_step``, exact step functions) turns it into the GVO
+and the turbine (``model.turbine.HydroTurbine`` or any object of that interface) into power.
+What a prequalification test of one unit sees; the FCR checks (``analysis.fcr``) drive it.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import jax
+import jax.numpy as jnp
+
+from ..model import filters
+from ..model import governor as gv
+from ..model.governor import GovernorParams
+
+
+def steady_state(p: GovernorParams, cfg: gv.StepConfig, e0) -> gv.GovState:
+    """Governor state held at the constant error e0 [pu] (all-zero at e0 = 0).
+
+    The play operators sit where a monotone approach from 0 leaves them: the floating dead zone's
+    output trails its input by half its band, the servo output x leads the backlash output by By/2.
+    """
+    e0 = jnp.asarray(e0, jnp.float64)
+    e1 = filters.dead_zone(e0, p.dead_zone)
+    fdz = filters.play(jnp.zeros(()), e1, p.floating_dead_zone)
+    y = fdz / p.bp
+    x = y + jnp.sign(y) * 0.5 * cfg.by
+    return gv.GovState(fdz, fdz, x / p.ki, x, y, jnp.full((cfg.buffer_len,), 1.0) * y)
+
+
+@partial(jax.jit, static_argnames=("cfg", "turbine"))
+def run_unit(p: GovernorParams, e, e0, cfg: gv.StepConfig, turbine):
+    """dP [pu] of the unit driven by the error rows e [batch, n] [pu] from the steady state at e0.
+
+    dP is relative to the initial steady state; row k's sample j is at t = j dt. ``cfg`` and
+    ``turbine`` are static (hashable).
+    """
+    p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
+    c = gv.coefficients(p, cfg)
+    s0 = steady_state(p, cfg, e0)
+    q0 = turbine.init(s0.z)
+    _, dp0 = turbine.step(q0, s0.z, cfg.dt)
+
+    def one(row):
+        def body(carry, ek):
+            s, q = carry
+            s, y = gv.governor_step(p, c, s, ek, cfg)
+            q, dp = turbine.step(q, y, cfg.dt)
+            return (s, q), dp - dp0
+
+        return jax.lax.scan(body, (s0, q0), row)[1]
+
+    return jax.vmap(one)(e)
