@@ -4,6 +4,7 @@ against the analytic F(jw), the paper's settings, the differentiable margins and
 import json
 import math
 
+import control
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -14,7 +15,9 @@ from govjax.cli import main as cli_main
 import govjax
 from govjax.analysis import fcr
 from govjax.paper import formulas
+from govjax.paper.tables import TABLE3
 from govjax.model.governor import GovernorParams as P, Mechanics
+from govjax.model.turbine import HydroTurbine
 
 NO_BACKLASH = Mechanics(by=0.0)
 W = fcr.frequency_grid(400)
@@ -157,6 +160,72 @@ def test_linear_f_reduces_to_the_paper_pi_gain():
     assert abs(complex(fcr.unit_response(P(), 1e-9)) - 1) < 1e-6   # full activation at w -> 0
 
 
+# ----------------------------------------------------------------------------- python-control
+S = control.tf("s")
+DELAY_PADE = control.tf(*control.pade(Mechanics().td, 6))
+W_FINE = np.geomspace(2 * math.pi / 300, 2 * math.pi / 10, 5000)   # periods 300 ... 10 s
+
+
+def _grid_tf(dp_mw, df_hz, sn_mw, ek_mws):
+    """The requirements' grid: G(s) = (dP/df)(f0/Sn) / (2 H s + Kf f0), H = Ek/Sn, f0 = 50 Hz,
+    Kf = 0.01 /Hz (input FCR power per dP, output frequency per df)."""
+    return (dp_mw / df_hz) * (50.0 / sn_mw) / (2.0 * (ek_mws / sn_mw) * S + 0.01 * 50.0)
+
+
+G_STAB_N = _grid_tf(600.0, 0.1, 23_000.0, 120_000.0)
+G_PERF_N = _grid_tf(600.0, 0.1, 42_000.0, 190_000.0)
+G_STAB_D = _grid_tf(1450.0, 0.4, 23_000.0, 120_000.0)
+D_REQ9 = 1 / (70 * S + 1)
+
+
+def _control_unit(p, mech=Mechanics(), tw=1.5):
+    """F(s) built with python-control from the block diagram of docs/model.md: the PI with the
+    servo lag and the delay (Pade, order 6) in the droop feedback bp, the linear filter ahead,
+    the turbine (1 - Tw s)/(1 + 0.5 Tw s) after; times bp (F = 1 at s = 0)."""
+    forward = (p.kp + p.ki / S) * (1 / (mech.ty * S + 1)) * DELAY_PADE
+    governor = control.feedback(forward, p.bp)                   # y / e_f
+    return p.bp * (1 / (p.tf * S + 1)) * governor * ((1 - tw * S) / (1 + 0.5 * tw * S))
+
+
+def test_pade_delay_is_exact_on_the_tested_periods():
+    delay = control.frequency_response(DELAY_PADE, W_FINE).complex
+    assert np.max(np.abs(delay - np.exp(-1j * W_FINE * Mechanics().td))) < 1e-12
+
+
+@pytest.mark.parametrize("params", [r.settings for r in TABLE3] + [P(tf=2.0)],
+                         ids=[f"table3-{k + 1}" for k in range(len(TABLE3))] + ["tf2"])
+def test_linear_f_and_margins_match_python_control(params):
+    """F(jw) to 1e-6 relative on govjax's grid; Req. 8 (FCR-N, FCR-D) and Req. 9 margins to 2e-3
+    on a 5000-point grid of python-control's own (measured: F 1e-15, margins 2e-4)."""
+    f_sys = _control_unit(params)
+    f_ref = control.frequency_response(f_sys, W).complex
+    f = np.asarray(fcr.unit_response(params, W))
+    assert np.max(np.abs(f - f_ref) / np.abs(f_ref)) < 1e-6
+
+    def stability(grid):
+        return np.min(control.frequency_response(1 + f_sys * grid, W_FINE).magnitude) - 0.95 * 0.43
+
+    perf = 1 - np.max(0.95 * control.frequency_response(control.feedback(G_PERF_N, f_sys) * D_REQ9,
+                                                        W_FINE).magnitude)
+    m = fcr.fcr_margins(params)
+    assert abs(float(m.stability) - stability(G_STAB_N)) < 2e-3
+    assert abs(float(m.performance) - perf) < 2e-3
+    assert abs(float(fcr.fcr_margins(params, "fcr-d-up").stability) - stability(G_STAB_D)) < 2e-3
+
+
+def test_turbine_step_is_exact_for_a_ramp():
+    """First-order hold: a GVO ramp y = t is linear between samples, so the samples are those of
+    the exact ramp response of (1 - Tw s)/(1 + 0.5 Tw s), dP = t - 3 tau (1 - e^(-t/tau)),
+    tau = Tw/2 (by hand: dP = 3 q - 2 y with q the lag's ramp response)."""
+    turbine, dt = HydroTurbine(1.5), 0.05
+    t = np.arange(1, 201) * dt
+    state, out = turbine.init(0.0), []
+    for y in t:
+        state, dp = turbine.step(state, y, dt)
+        out.append(float(dp))
+    np.testing.assert_allclose(out, t - 1.5 * 1.5 * (1 - np.exp(-t / 0.75)), rtol=0, atol=1e-12)
+
+
 # ----------------------------------------------------------------------------- simulated vs analytic
 @pytest.mark.parametrize("params", [P(), P(kp=5.0, ki=25 / 12), P(kp=5.0, ki=5 / 12), P(tf=2.0)],
                          ids=["table1", "kp5-ki25/12", "kp5-ki5/12", "tf2"])
@@ -190,7 +259,7 @@ def test_table1_settings_fcr_n():
     rep = fcr.assess(P())
     s8, l8 = rep.requirement("Req. 8"), rep.requirement("Req. 8", "linear")
     s9, l9 = rep.requirement("Req. 9"), rep.requirement("Req. 9", "linear")
-    # the values of this implementation (regression), and what they mean
+    # python-control gives 0.3615 and 1.3773 (test_linear_f_and_margins_match_python_control)
     assert abs(l8.value - 0.3615) < 5e-4 and abs(l9.value - 1.3773) < 5e-4
     assert not (l8.passed or l9.passed or s8.passed or s9.passed)
     # the backlash (0.00029 pu) makes both a little worse, not a lot

@@ -78,7 +78,7 @@ def nyquist(ax, rep):
     ax.set_aspect("equal")
     ax.set_xlabel("Re F G_stab")
     ax.set_ylabel("Im F G_stab")
-    ax.set_title(f"Req. 8 stability: Nyquist of F G_stab, periods 10-300 s", fontsize=10)
+    ax.set_title("Req. 8 stability: Nyquist of F G_stab, periods 10-300 s", fontsize=10)
     ax.legend(fontsize=7, loc="lower right")
 
 
