@@ -16,8 +16,10 @@ import govjax
 from govjax.analysis import fcr
 from govjax.paper import formulas
 from govjax.paper.tables import TABLE3
+from govjax.model import governor as gv
 from govjax.model.governor import GovernorParams as P, Mechanics
 from govjax.model.turbine import HydroTurbine
+from govjax.sim.unit import run_unit
 
 NO_BACKLASH = Mechanics(by=0.0)
 W = fcr.frequency_grid(400)
@@ -224,6 +226,16 @@ def test_turbine_step_is_exact_for_a_ramp():
         state, dp = turbine.step(state, y, dt)
         out.append(float(dp))
     np.testing.assert_allclose(out, t - 1.5 * 1.5 * (1 - np.exp(-t / 0.75)), rtol=0, atol=1e-12)
+
+
+def test_unit_held_at_its_steady_state_stays_there():
+    """sim.unit: a constant error from its own steady state (dead zone, floating dead zone and
+    backlash engaged) moves nothing: dP = 0 throughout."""
+    p = P(kp=3.0, ki=0.8, dead_zone=0.0001, floating_dead_zone=0.0002)
+    cfg = gv.StepConfig.make(0.01, Mechanics(), "exact")
+    e0 = 0.002
+    dp = np.asarray(run_unit(p, jnp.full((1, 3000), e0), e0, cfg, HydroTurbine()))
+    assert np.max(np.abs(dp)) < 1e-15
 
 
 # ----------------------------------------------------------------------------- simulated vs analytic

@@ -21,6 +21,7 @@ from .products import (F0, PERIODS, RAMP_RATE_HZ_S, REQ1_BAND, REQ2_TIME_S, SINE
 
 
 def _error_pu(f_hz, pr: Product):
+    """The control error -(f - 50)/50 [pu] of the frequency clipped to the product's band."""
     lo, hi = pr.band_hz
     return -(np.clip(f_hz, lo, hi) - F0) / F0
 
