@@ -7,7 +7,7 @@ interpolations ``change-point`` (the default for these ~10 s staircase data) and
     python experiments/reproduce_tables.py [--data PATH] [--interp change-point linear]
 
 Numerics: dt 0.01 s, GVO counted at 0.2 s, movement threshold 1e-4 pu, frequency statistics
-at the 1 s input samples (govjax.reproduce.REPRODUCE_NUMERICS).
+at the 1 s input samples (govjax.paper.reproduce.REPRODUCE_NUMERICS).
 """
 
 from __future__ import annotations
@@ -23,7 +23,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
 import govjax  # noqa: E402
-from govjax import data, reproduce  # noqa: E402
+from govjax import data  # noqa: E402
+from govjax.paper import reproduce  # noqa: E402
+from govjax.report.figures import table_chart  # noqa: E402
+from govjax.report.tables import markdown  # noqa: E402
 from govjax._json import jsonable as _jsonable  # noqa: E402
 
 
@@ -57,12 +60,12 @@ def main(argv=None):
             res["elapsed_s"] = elapsed
             stem = os.path.join(args.out, f"table{table}_{interp}")
             title = f"Table {table}, input {interp}"
-            md = reproduce.markdown(res, title=title)
+            md = markdown(res, title=title)
             with open(stem + ".md", "w") as fh:
                 fh.write(md)
             with open(stem + ".json", "w") as fh:
                 json.dump(_jsonable(res), fh, indent=2)
-            reproduce.plot(res, stem + ".png", title=title)
+            table_chart(res, stem + ".png", title=title)
             parts.append(md + f"\n![{title}](table{table}_{interp}.png)\n\n"
                          f"({elapsed:.0f} s on this machine)\n")
             print(md)

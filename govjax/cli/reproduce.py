@@ -7,6 +7,7 @@ import os
 
 from .._json import jsonable
 from ..report.figures import table_chart
+from ..report.tables import markdown
 from .options import (add_data_options, add_numerics_options, emit, load_record, numerics_info,
                       prepared_input)
 
@@ -28,7 +29,7 @@ def run(args):
                                     progress=args.progress, min_segment_s=args.min_segment)
     res["data"] = info
     res["numerics"] = numerics_info(numerics, info)
-    md = reproduce.markdown(res)
+    md = markdown(res)
     if args.out:
         os.makedirs(args.out, exist_ok=True)
         stem = os.path.join(args.out, f"table{args.table}")

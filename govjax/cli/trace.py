@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..report.text import _settings_text
+from ..report.text import settings_text
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_info, prepared_input, settings_from)
 
@@ -36,7 +36,7 @@ def run(args):
     res = dict(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
                window=dict(start_s=args.at, duration_s=args.duration))
     if args.out:
-        plots.trace(tr, args.out, title=f"{info['source']}; {_settings_text(p)}")
+        plots.trace(tr, args.out, title=f"{info['source']}; {settings_text(p)}")
         res["files"] = [args.out]
     if args.csv:
         import pandas as pd

@@ -26,8 +26,6 @@ def save(fig, path, dpi: int = 110):
     return path
 
 
-
-
 def spectrum(freq_hz, amplitude, dominant_period_s, path, title="", band_s=(10.0, 200.0)):
     """Single-sided amplitude spectrum (paper Figure 9): the whole spectrum on log axes, and
     the band where the dominant period is sought, with the peak marked."""
@@ -85,8 +83,16 @@ def trace(tr: dict, path, title=""):
     return save(fig, path)
 
 
-def pareto_front(result: dict, path: str, title: Optional[str] = None) -> None:
+def pareto_front(result, path: str, title: Optional[str] = None) -> str:
+    """The Pareto front: GV movement distance [strokes] against closed-loop frequency std [Hz].
 
+    ``result`` is the dict of :func:`govjax.analysis.pareto.pareto` (front, baselines, the
+    paper's settings, the chosen point, the default's lines) or just a list of points (each
+    with ``distance_pu``, ``freq_std_hz`` and optionally ``label``, as
+    :func:`govjax.analysis.pareto.report_front` gives); whatever is absent is not drawn.
+    Points are annotated with their ``label``, else their number. Returns ``path``."""
+    if not isinstance(result, dict):
+        result = dict(points=list(result))
     plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(10, 6.5))
@@ -100,15 +106,16 @@ def pareto_front(result: dict, path: str, title: Optional[str] = None) -> None:
                     label=f"{b['method']}: front of {b['simulations']} full simulations "
                           f"(HV {b['hypervolume']:.3f})")
     pts = result["points"]
-    fr = np.array([[p["distance_pu"], p["freq_std_hz"]] for p in pts]).reshape(-1, 2)
+    fr = np.array([[float(p["distance_pu"]), float(p["freq_std_hz"])] for p in pts]).reshape(-1, 2)
     hv = result.get("hypervolume", {}).get("values", {}).get("gradient")
     lab = f"gradient front ({len(pts)} points)"
     if hv is not None:
         lab += f" (HV {hv:.3f})"
-    ax.plot(fr[:, 0], fr[:, 1], "-o", color="tab:blue", ms=6, lw=2, zorder=4, label=lab)
-    for i, (x, y) in enumerate(fr):
-        ax.annotate(str(i + 1), (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8,
-                    color="tab:blue", zorder=5)
+    o = np.argsort(fr[:, 0], kind="stable")
+    ax.plot(fr[o, 0], fr[o, 1], "-o", color="tab:blue", ms=6, lw=2, zorder=4, label=lab)
+    for i, (p, (x, y)) in enumerate(zip(pts, fr)):
+        ax.annotate(str(p.get("label") or i + 1), (x, y), xytext=(4, 4),
+                    textcoords="offset points", fontsize=8, color="tab:blue", zorder=5)
     fcr_name = result.get("fcr")
     paper_labels = []
     for q in result.get("paper", []):
@@ -127,15 +134,17 @@ def pareto_front(result: dict, path: str, title: Optional[str] = None) -> None:
                    edgecolors="tab:green", linewidths=2.5, zorder=7,
                    label=f"chosen: least travel at the default's std or better "
                          f"({pick['distance_pct'] - 100:+.1f} % distance)")
-    d = result["default"]
-    ax.axhline(d["freq_std_hz"], color="black", lw=0.7, ls=":", zorder=0)
-    ax.axvline(d["distance_pu"], color="black", lw=0.7, ls=":", zorder=0)
+    d = result.get("default")
+    if d:
+        ax.axhline(d["freq_std_hz"], color="black", lw=0.7, ls=":", zorder=0)
+        ax.axvline(d["distance_pu"], color="black", lw=0.7, ls=":", zorder=0)
     from matplotlib.lines import Line2D
 
     handles, labels = ax.get_legend_handles_labels()
     extra = [Line2D([], [], marker="*", color="black", ls="", ms=12, label="default (Table 1)"),
              Line2D([], [], marker="s", color="tab:red", ls="", label="Table 3 (PI settings)"),
-             Line2D([], [], marker="^", color="tab:orange", ls="", label="Table 4 (filters)")]
+             Line2D([], [], marker="^", color="tab:orange", ls="", label="Table 4 (filters)")
+             ] if result.get("paper") else []
     if fcr_name:
         extra.append(Line2D([], [], marker="s", color="tab:red", mfc="white", ls="",
                             label=f"hollow: fails {fcr_name} (simulated tests)"))
@@ -143,11 +152,13 @@ def pareto_front(result: dict, path: str, title: Optional[str] = None) -> None:
               loc="upper right", framealpha=0.9)
     ax.set_xlabel("GV movement distance [strokes]  (governor driven by the measured frequency)")
     ax.set_ylabel("frequency standard deviation [Hz]  (closed-loop Nordic model)")
-    nu = result.get("numerics", {})
+    nu = result.get("numerics")
     ttl = title or "Pareto front: guide-vane travel against frequency quality"
-    ax.set_title(ttl + f"\nexact mode, dt {nu.get('dt_s', '?')} s, input "
-                 f"{nu.get('input_interp', '?')}, GVO at {nu.get('output_step_s', '?')} s; "
-                 f"tuned: {', '.join(result.get('params', []))}", fontsize=10)
+    if nu:
+        ttl += (f"\nexact mode, dt {nu.get('dt_s', '?')} s, input "
+                f"{nu.get('input_interp', '?')}, GVO at {nu.get('output_step_s', '?')} s; "
+                f"tuned: {', '.join(result.get('params', []))}")
+    ax.set_title(ttl, fontsize=10)
     # keep the view on the front and the paper points (baselines' outliers clipped)
     xs = np.concatenate([fr[:, 0], [q["distance_pu"] for q in result.get("paper", [])]])
     ys = np.concatenate([fr[:, 1], [q["freq_std_hz"] for q in result.get("paper", [])]])
@@ -160,6 +171,7 @@ def pareto_front(result: dict, path: str, title: Optional[str] = None) -> None:
     _place_labels(ax, paper_labels, fr)
     fig.savefig(path, dpi=120)
     plt.close(fig)
+    return path
 
 
 def _place_labels(ax, labels, front_xy) -> None:

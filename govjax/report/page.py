@@ -20,35 +20,73 @@ minutes (Tables 3 and 4 are ~16 simulations of the whole record); a progress bar
 
 from __future__ import annotations
 
-from .._json import jsonable
-
 import base64
 import datetime as _dt
 import html
 import json
-import math
 import os
+import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 
+from .._json import jsonable
+from ..data import readers
+from ..data import records as _data
 from ..data.records import DataError
+from ..model.governor import GovernorParams
+from ..paper import reproduce
+from ..sim import scan as simulator
+from ..sim.segments import inputs_for_scan, segments_of
+from . import figures as plots
+from .tables import markdown as table_md
+from .text import cell
 
 QUICK_S = 86400.0
 FDZ_SETTING = 0.0002
 """Floating dead zone of the hour-long trace: Table 4's 2 x 0.01 % (docs/model.md)."""
 
 
-def _step(bar, what):
-    if bar is not None:
-        bar.set_description(what)
+class Contents(NamedTuple):
+    """What the report shows, gathered before it is written."""
+    summary: dict                 # readers.summary of the record reported on
+    full_summary: Optional[dict]  # of the whole record, when quick cut it to a day
+    tables: dict                  # {3: reproduce_table result, 4: ...}
+    period: Optional[float]       # dominant period [s], None where the spectrum failed
+    peaks: list                   # highest spectrum peaks (period_s, amplitude_mhz)
+    traces: dict                  # hour-long traces: label, start, distance [strokes], GVO std
+    pareto: Optional[dict]        # front for figures.pareto_front, None when there is none
+    pareto_note: str              # where the front comes from
+    quick: bool
+    used: str                     # input to the simulator, in words
+    numerics: simulator.Numerics
+    elapsed_s: float
 
 
-def _done(bar):
-    if bar is not None:
-        bar.update(1)
+class _Progress:
+    """A tqdm bar over the report's steps, or nothing."""
+
+    def __init__(self, total: int, on: bool):
+        self.bar = None
+        if on:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=total, desc="report", unit="step")
+
+    def step(self, what: str) -> None:
+        if self.bar is not None:
+            self.bar.set_description(what)
+
+    def done(self) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _busiest_hour(rec, hour_s: float = 3600.0) -> tuple:
@@ -70,102 +108,37 @@ def _busiest_hour(rec, hour_s: float = 3600.0) -> tuple:
     return best[1], best[2]
 
 
-def _pareto_points(pareto, rec, quick):
+def _pareto_result(pareto, rec, quick) -> tuple:
+    """(front for figures.pareto_front or None, where it comes from): the JSON file
+    ``pareto`` (the output of ``govjax pareto --json``, a dict with ``front``, or a list of
+    points), else the tuner's front of ``rec``."""
     if pareto:
         with open(pareto) as fh:
-            pts = json.load(fh)
-        return (pts.get("front") or pts.get("points") or []) if isinstance(pts, dict) else pts, \
-            f"from {pareto}"
+            got = json.load(fh)
+        if isinstance(got, dict) and "points" not in got:
+            got = got.get("front") or []
+        if not isinstance(got, dict):
+            got = dict(points=got)
+        return (got if got["points"] else None), f"from {pareto}"
     from ..analysis.pareto import report_front
 
-    return report_front(rec, quick=quick), "the tuner's front of this record"
+    pts = report_front(rec, quick=quick)
+    return (dict(points=pts) if pts else None), "the tuner's front of this record"
 
 
-def _plot_pareto(points, path, title=""):
-    from .figures import pyplot, save
-
-    plt = pyplot()
-    d = np.array([float(p["distance_pu"]) for p in points])
-    s = np.array([float(p["freq_std_hz"]) for p in points])
-    o = np.argsort(d)
-    fig, ax = plt.subplots(figsize=(7, 5))
-    ax.plot(d[o], s[o] * 1000, "o-", color="#1f77b4", ms=4)
-    for p in points:
-        if p.get("label"):
-            ax.annotate(p["label"], (p["distance_pu"], p["freq_std_hz"] * 1000), fontsize=7,
-                        xytext=(4, 4), textcoords="offset points")
-    ax.set_xlabel("GV movement distance [strokes]")
-    ax.set_ylabel("closed-loop frequency std [mHz]")
-    ax.grid(alpha=0.3)
-    ax.set_title("Pareto front: guide-vane wear against frequency quality" +
-                 (f"\n{title}" if title else ""), fontsize=10)
-    return save(fig, path)
+def _table_section(t, rec, df_arg, nu, used, progress, fig_path) -> tuple:
+    """(Table ``t`` on the record with data and numerics as shown, its figure's path)."""
+    res = reproduce.reproduce_table(t, df_arg, interval_s=rec.interval_s, numerics=nu,
+                                    progress=progress)
+    res["data"] = dict(source=rec.source, input_interp_used=used)
+    res["numerics"] = dict(res["numerics"], input_interp=used.split(" ")[0])
+    return res, plots.table_chart(res, fig_path(f"table{t}"),
+                                  title=f"Table {t}: govjax on this record vs the paper")
 
 
-def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
-                 progress: bool = False, interp: str = "auto", pareto: Optional[str] = None,
-                 numerics=None, tables=(3, 4)) -> dict:
-    """Write the report for ``rec`` (FrequencyRecord or SegmentedRecord) into ``out_dir``.
-    Returns a dict with the files written, the summary and the tables (JSON-serialisable)."""
-    from dataclasses import replace
-
-    from ..data import records as _data
-    from . import figures as plots
-    from ..data import readers
-    from ..paper import reproduce
-    from ..sim import scan as simulator
-    from ..model.governor import GovernorParams
-    from ..sim.segments import inputs_for_scan, segments_of
-
-    if fmt not in ("html", "md"):
-        raise DataError(f"fmt={fmt!r}: use 'html' or 'md'")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    t_begin = time.perf_counter()
-    bar = None
-    n_steps = 4 + len(tables)
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=n_steps, desc="report", unit="step")
-    full_summary = None
-    if quick:
-        full_summary = readers.summary(rec)
-        if full_summary["span_s"] > QUICK_S:
-            rec = rec.slice(0, QUICK_S)
-    figs: dict[str, str] = {}
-    import tempfile
-
-    tmp = tempfile.TemporaryDirectory(prefix="govjax-report-") if fmt == "html" else None
-    fig_dir = Path(tmp.name) if tmp is not None else out
-
-    def fig_path(name):
-        return str(fig_dir / (f"{name}.png" if tmp is not None else f"report_{name}.png"))
-
-    # 1. summary
-    _step(bar, "data summary")
-    summ = readers.summary(rec)
-    _done(bar)
-    # inputs
-    nu = replace(numerics or reproduce.REPRODUCE_NUMERICS)
-    segs = segments_of(rec)
-    dfs, scan_interp, used = inputs_for_scan(rec, interp)
-    nu = replace(nu, input_interp=scan_interp)
-    df_arg = dfs if len(dfs) > 1 else dfs[0]
-    # 2. tables
-    table_res = {}
-    for t in tables:
-        _step(bar, f"Table {t} ({len(segs)} segment(s), {rec.duration_s / 3600:.1f} h)")
-        res = reproduce.reproduce_table(t, df_arg, interval_s=rec.interval_s, numerics=nu,
-                                        progress=progress)
-        res["data"] = dict(source=rec.source, input_interp_used=used)
-        res["numerics"] = dict(res["numerics"], input_interp=used.split(" ")[0])
-        table_res[t] = res
-        figs[f"table{t}"] = plots.table_chart(res, fig_path(f"table{t}"),
-                                           title=f"Table {t}: govjax on this record vs the paper")
-        _done(bar)
-    # 3. spectrum
-    _step(bar, "spectrum")
+def _spectrum_section(segs, interp, fig_path, figs) -> tuple:
+    """(dominant period [s], highest peaks) of the longest segment; its figure into ``figs``
+    (or the reason there is none)."""
     longest = max(segs, key=lambda s: s.n)
     df_l, _, _ = _data.input_for_scan(longest, interp)
     try:
@@ -173,95 +146,119 @@ def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
         period = _data.dominant_period_s(df_l * 50.0, longest.interval_s)
         figs["spectrum"] = plots.spectrum(f, a, period, fig_path("spectrum"),
                                           title=longest.source)
-        peaks = [dict(period_s=1 / fi, amplitude_mhz=ai * 1000)
-                 for fi, ai in _data.spectrum_peaks(f, a, n=5)]
+        return period, [dict(period_s=1 / fi, amplitude_mhz=ai * 1000)
+                        for fi, ai in _data.spectrum_peaks(f, a, n=5)]
     except DataError as e:
-        period, peaks = None, []
         figs["spectrum_error"] = str(e)
-    _done(bar)
-    # 4. traces
-    _step(bar, "hour-long traces")
+        return None, []
+
+
+def _trace_section(rec, interp, fig_path, figs) -> dict:
+    """The busiest hour traced with the default settings and with the floating dead zone;
+    figures into ``figs``."""
     seg, at = _busiest_hour(rec)
     traces = {}
-    if seg is not None:
-        df_s, si, used_s = _data.input_for_scan(seg, interp)
-        tnu = replace(simulator.Numerics(), input_interp=si)
-        for key, p, lab in (("trace_default", GovernorParams(), "default settings (Table 1)"),
-                            ("trace_fdz", GovernorParams(floating_dead_zone=FDZ_SETTING),
-                             "floating dead zone 2 x 0.01 % (Table 4)")):
-            tr = simulator.trace(df_s, p, start_s=at, duration_s=3600.0,
-                                 interval_s=seg.interval_s, numerics=tnu)
-            when = (str(seg.start + _dt.timedelta(seconds=at)) if seg.start is not None
-                    else f"{at:.0f} s")
-            figs[key] = plots.trace(tr, fig_path(key), title=f"{lab}; hour from {when} "
-                                    f"(largest frequency std); input {used_s.split(' ')[0]}")
-            yo = tr["y_open"]
-            traces[key] = dict(label=lab, start=when, distance_pu=float(np.abs(np.diff(yo)).sum()),
-                               gvo_std_pct=float(yo.std() * 100))
-    _done(bar)
-    # 5. Pareto
-    _step(bar, "Pareto front")
-    pts, pareto_note = _pareto_points(pareto, rec, quick)
-    if pts:
-        figs["pareto"] = _plot_pareto(pts, fig_path("pareto"), pareto_note)
-    _done(bar)
-    if bar is not None:
-        bar.close()
-    elapsed = time.perf_counter() - t_begin
+    if seg is None:
+        return traces
+    df_s, si, used_s = _data.input_for_scan(seg, interp)
+    tnu = replace(simulator.Numerics(), input_interp=si)
+    for key, p, lab in (("trace_default", GovernorParams(), "default settings (Table 1)"),
+                        ("trace_fdz", GovernorParams(floating_dead_zone=FDZ_SETTING),
+                         "floating dead zone 2 x 0.01 % (Table 4)")):
+        tr = simulator.trace(df_s, p, start_s=at, duration_s=3600.0,
+                             interval_s=seg.interval_s, numerics=tnu)
+        when = (str(seg.start + _dt.timedelta(seconds=at)) if seg.start is not None
+                else f"{at:.0f} s")
+        figs[key] = plots.trace(tr, fig_path(key), title=f"{lab}; hour from {when} "
+                                f"(largest frequency std); input {used_s.split(' ')[0]}")
+        yo = tr["y_open"]
+        traces[key] = dict(label=lab, start=when, distance_pu=float(np.abs(np.diff(yo)).sum()),
+                           gvo_std_pct=float(yo.std() * 100))
+    return traces
 
-    md = _markdown(rec, summ, full_summary, table_res, period, peaks, traces, pts, pareto_note,
-                   figs, quick, used, nu, elapsed, fmt)
-    if fmt == "html":
-        path = out / "report.html"
-        path.write_text(_html_page(md, figs))
-        tmp.cleanup()
-    else:
-        path = out / "report.md"
-        path.write_text(md)
+
+def _contents(rec, fig_path, figs, *, quick, progress, interp, pareto, numerics,
+              tables) -> Contents:
+    """Every section's results, the figures drawn into ``figs`` (name -> path)."""
+    t_begin = time.perf_counter()
+    bar = _Progress(4 + len(tables), progress)
+    full_summary = None
+    if quick:
+        full_summary = readers.summary(rec)
+        if full_summary["span_s"] > QUICK_S:
+            rec = rec.slice(0, QUICK_S)
+    bar.step("data summary")
+    summ = readers.summary(rec)
+    bar.done()
+    segs = segments_of(rec)
+    dfs, scan_interp, used = inputs_for_scan(rec, interp)
+    nu = replace(numerics or reproduce.REPRODUCE_NUMERICS, input_interp=scan_interp)
+    table_res = {}
+    for t in tables:
+        bar.step(f"Table {t} ({len(segs)} segment(s), {rec.duration_s / 3600:.1f} h)")
+        table_res[t], figs[f"table{t}"] = _table_section(
+            t, rec, dfs if len(dfs) > 1 else dfs[0], nu, used, progress, fig_path)
+        bar.done()
+    bar.step("spectrum")
+    period, peaks = _spectrum_section(segs, interp, fig_path, figs)
+    bar.done()
+    bar.step("hour-long traces")
+    traces = _trace_section(rec, interp, fig_path, figs)
+    bar.done()
+    bar.step("Pareto front")
+    front, pareto_note = _pareto_result(pareto, rec, quick)
+    if front:
+        figs["pareto"] = plots.pareto_front(front, fig_path("pareto"), title=(
+            "Pareto front: guide-vane wear against frequency quality\n" + pareto_note))
+    bar.done()
+    bar.close()
+    return Contents(summ, full_summary, table_res, period, peaks, traces, front, pareto_note,
+                    quick, used, nu, time.perf_counter() - t_begin)
+
+
+def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
+                 progress: bool = False, interp: str = "auto", pareto: Optional[str] = None,
+                 numerics=None, tables=(3, 4)) -> dict:
+    """Write the report for ``rec`` (FrequencyRecord or SegmentedRecord) into ``out_dir``.
+    Returns a dict with the files written, the summary and the tables (JSON-serialisable)."""
+    if fmt not in ("html", "md"):
+        raise DataError(f"fmt={fmt!r}: use 'html' or 'md'")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    figs: dict[str, str] = {}
+    with tempfile.TemporaryDirectory(prefix="govjax-report-") as tmp:
+        def fig_path(name):  # embedded from a temporary folder, or PNG files beside report.md
+            return str(Path(tmp) / f"{name}.png" if fmt == "html" else out / f"report_{name}.png")
+
+        c = _contents(rec, fig_path, figs, quick=quick, progress=progress, interp=interp,
+                      pareto=pareto, numerics=numerics, tables=tables)
+        md = _markdown(rec, c, figs, fmt)
+        path = out / f"report.{fmt}"
+        path.write_text(_html_page(md, figs) if fmt == "html" else md)
     files = [str(path)] + ([] if fmt == "html" else [v for k, v in figs.items()
                                                       if not k.endswith("_error")])
-    return jsonable(dict(files=files, summary=summ, elapsed_s=elapsed, quick=quick,
-                          tables={str(k): dict(rows=v["rows"], findings=v["findings"])
-                                  for k, v in table_res.items()},
-                          dominant_period_s=period, traces=traces,
-                          pareto=dict(points=len(pts) if pts else 0, note=pareto_note)))
+    n_points = len(c.pareto["points"]) if c.pareto else 0
+    return jsonable(dict(files=files, summary=c.summary, elapsed_s=c.elapsed_s, quick=quick,
+                         tables={str(k): dict(rows=v["rows"], findings=v["findings"])
+                                 for k, v in c.tables.items()},
+                         dominant_period_s=c.period, traces=c.traces,
+                         pareto=dict(points=n_points, note=c.pareto_note)))
 
 
-def _fmt(v, spec):
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "-"
-    return format(v, spec)
-
-
-def _markdown(rec, s, full, tables, period, peaks, traces, pts, pareto_note, figs, quick,
-              used, nu, elapsed, fmt):
-    from ..paper.reproduce import markdown as table_md
-
-    def img(key, alt):
-        if key not in figs:
-            return f"*({figs.get(key + '_error', 'figure not available')})*"
-        return f"![{alt}]({os.path.basename(figs[key]) if fmt == 'md' else '@@' + key + '@@'})"
-
-    L = ["# govjax report", "",
-         f"Record: **{s['source']}**. Written {_dt.datetime.now(_dt.timezone.utc):%Y-%m-%d %H:%M} "
-         f"UTC in {elapsed:.0f} s" + (" (quick: the first day only)." if quick else "."), ""]
-    L += ["## 1. The data", ""]
-    if quick and full is not None and full["span_s"] > QUICK_S:
-        L += [f"The whole record spans {full['span_s'] / 86400:.2f} days in "
-              f"{full['segments']} segment(s); this quick report uses its first day.", ""]
-    rows = [("span", f"{s['span_s']:.0f} s ({s['span_s'] / 86400:.2f} days), from "
+def _data_rows(rec, s, used) -> list:
+    """(name, value) rows of the data summary table."""
+    synthetic = rec.report.get("synthetic")
+    return [("span", f"{s['span_s']:.0f} s ({s['span_s'] / 86400:.2f} days), from "
                      f"{s['start'] or 'time 0'}"),
-            ("layout", str(s.get("format") or ("synthetic" if rec.report.get("synthetic")
-                                                else "-"))),
+            ("layout", str(s.get("format") or ("synthetic" if synthetic else "-"))),
             ("sampling", f"{s['sampling_s']:g} s"
              + (f", resampled to {s['resampled']['to_s']:g} s ({s['resampled']['method']})"
                 if s.get("resampled") else "")),
-            ("effective resolution", f"{_fmt(s['effective_resolution_s'], 'g')} s (median time "
+            ("effective resolution", f"{cell(s['effective_resolution_s'], 'g')} s (median time "
                                      "between value changes)"),
             ("unit", f"{s['unit']} ({s['unit_how']}"
              + (f": {s['unit_why']}" if s.get("unit_why") else "") + ")"),
-            ("time zone", str(s.get("time_zone") or ("none (synthetic)" if rec.report.get(
-                "synthetic") else "-"))),
+            ("time zone", str(s.get("time_zone") or ("none (synthetic)" if synthetic else "-"))),
             ("segments", f"{s['segments']} (gaps longer than the limit split the record; each "
                          "segment is simulated from steady state and the results summed)"),
             ("gaps", f"{len(s['gaps'])}" + ("" if not s["gaps"] else ": " + "; ".join(
@@ -274,31 +271,50 @@ def _markdown(rec, s, full, tables, period, peaks, traces, pts, pareto_note, fig
             ("50 - mean", f"{s['mean_offset_hz']:+.3e} Hz"),
             ("standard deviation", f"{s['std_hz']:.4f} Hz"),
             ("outside 49.9-50.1 Hz", f"{s['minutes_outside_49_9_50_1']:.1f} min"),
-            ("dominant period (10-200 s)", f"{_fmt(s['dominant_period_s'], '.1f')} s"),
+            ("dominant period (10-200 s)", f"{cell(s['dominant_period_s'], '.1f')} s"),
             ("input to the simulator", used)]
-    L += ["| | |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows] + [""]
+
+
+def _markdown(rec, c: Contents, figs: dict, fmt: str) -> str:
+    """The report as Markdown; figures as ``@@name@@`` placeholders for the HTML page, or
+    as the PNG files' names beside report.md."""
+    def img(key, alt):
+        if key not in figs:
+            return f"*({figs.get(key + '_error', 'figure not available')})*"
+        return f"![{alt}]({os.path.basename(figs[key]) if fmt == 'md' else '@@' + key + '@@'})"
+
+    s, full, nu = c.summary, c.full_summary, c.numerics
+    L = ["# govjax report", "",
+         f"Record: **{s['source']}**. Written {_dt.datetime.now(_dt.timezone.utc):%Y-%m-%d %H:%M} "
+         f"UTC in {c.elapsed_s:.0f} s" + (" (quick: the first day only)." if c.quick else "."), ""]
+    L += ["## 1. The data", ""]
+    if c.quick and full is not None and full["span_s"] > QUICK_S:
+        L += [f"The whole record spans {full['span_s'] / 86400:.2f} days in "
+              f"{full['segments']} segment(s); this quick report uses its first day.", ""]
+    L += ["| | |", "|---|---|"] + [f"| {a} | {b} |" for a, b in _data_rows(rec, s, c.used)] + [""]
     L += ["## 2. Tables 3 and 4 against the paper", "",
           "Relative columns (% of the default row), as docs/model.md advises: the paper's month "
           "(Finland, December 2012) is not this record. Simulated in exact mode with dt "
           f"{nu.dt} s, GVO counted at {nu.output_step} s, threshold {nu.threshold} pu.", ""]
-    for t, res in tables.items():
+    for t, res in c.tables.items():
         L += [table_md(res, title=f"Table {t}"), "", img(f"table{t}", f"Table {t}"), ""]
     L += ["## 3. Spectrum", "", img("spectrum", "amplitude spectrum"), ""]
-    if peaks:
+    if c.peaks:
         L += ["Highest peaks: " + ", ".join(f"{p['period_s']:.1f} s ({p['amplitude_mhz']:.2f} "
-                                            "mHz)" for p in peaks) + ".", ""]
+                                            "mHz)" for p in c.peaks) + ".", ""]
     L += ["## 4. Hour-long traces", ""]
-    if not traces:
+    if not c.traces:
         L += ["*(the record is shorter than an hour)*", ""]
-    for key, tr in traces.items():
+    for key, tr in c.traces.items():
         L += [f"**{tr['label']}**, hour from {tr['start']}: GVO moved "
               f"{tr['distance_pu']:.3f} strokes (std {tr['gvo_std_pct']:.3f} % stroke).", "",
               img(key, tr["label"]), ""]
     L += ["## 5. Pareto front", ""]
-    if pts:
-        L += [f"{len(pts)} points ({pareto_note}).", "", img("pareto", "Pareto front"), ""]
+    if c.pareto:
+        L += [f"{len(c.pareto['points'])} points ({c.pareto_note}).", "",
+              img("pareto", "Pareto front"), ""]
     else:
-        L += [f"*Not shown: {pareto_note}.*", ""]
+        L += [f"*Not shown: {c.pareto_note}.*", ""]
     return "\n".join(L) + "\n"
 
 
@@ -366,8 +382,3 @@ def _html_page(md: str, figs: dict) -> str:
     body = "\n".join(out)
     return (f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>govjax report</title>"
             f"<style>{_CSS}</style></head><body>\n{body}\n</body></html>\n")
-
-
-# ============================================================================ CLI
-
-

@@ -2,20 +2,61 @@
 
 from __future__ import annotations
 
+import math
+from typing import Optional
 
-def _settings_text(p) -> str:
-    s = f"Kp {p.kp:g}, Ki {p.ki:.3f}, bp {p.bp:g}"
-    if p.dead_zone:
-        s += f", dead zone {p.dead_zone:g} pu"
-    if p.floating_dead_zone:
-        s += f", floating dead zone {p.floating_dead_zone:g} pu"
-    if p.tf:
-        s += f", Tf {p.tf:g} s"
-    return s
+from ..model.governor import DEFAULT_SETTINGS
+
+
+_FILTERS = (("tf", "Tf", "s"), ("dead_zone", "dead zone", "pu"),
+            ("floating_dead_zone", "floating dead zone", "pu"))
+
+
+def settings_text(s, *, digits: Optional[int] = None, table4: bool = False) -> str:
+    """Governor settings in words, from a :class:`~govjax.model.governor.GovernorParams` or
+    its dict (``settings`` in the JSON), for every command's text and figure titles.
+
+    ``digits=None`` (titles): "Kp 5, Ki 0.417, bp 0.04" (K_p and b_p as ``:g``, K_i to the
+    three decimals Table 3 prints) and the filters present (T_f [s], dead zone [pu],
+    floating dead zone [pu]). ``digits=n`` (tune and pareto text): K_p and K_i [1/s] to n
+    significant digits, the filters to n - 1, b_p only where it is not Table 1's.
+    ``table4=True``: only the filter, as Table 4's "setting" column prints it in % of stroke
+    ("+-0.01 %", "2x0.01 %", "Tf 1.0 s", "-" for none); docs/model.md."""
+    get = s.get if isinstance(s, dict) else (lambda k: getattr(s, k))
+
+    def v(k):
+        x = get(k)
+        return None if x is None else float(x)
+
+    if table4:
+        if v("dead_zone"):
+            return f"+-{v('dead_zone') * 100:.2f} %"
+        if v("floating_dead_zone"):
+            return f"2x{v('floating_dead_zone') * 50:.2f} %"
+        return f"Tf {v('tf'):.1f} s" if v("tf") else "-"
+    if digits is None:
+        parts = [f"Kp {v('kp'):g}", f"Ki {v('ki'):.3f}", f"bp {v('bp'):g}"]
+        spec = "g"
+    else:
+        parts = [f"Kp {v('kp'):.{digits}g}", f"Ki {v('ki'):.{digits}g} 1/s"]
+        spec = f".{digits - 1}g"
+    parts += [f"{name} {v(k):{spec}} {unit}" for k, name, unit in _FILTERS if v(k)]
+    bp = v("bp")
+    if digits is not None and bp is not None and abs(bp - DEFAULT_SETTINGS.bp) > 1e-12:
+        parts.append(f"bp {bp:.{digits}g}")
+    return ", ".join(parts)
+
+
+def cell(v, spec: str, suffix: str = "") -> str:
+    """``v`` formatted by ``spec`` with ``suffix``, or "-" where there is no (finite) value."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    return format(v, spec) + suffix
 
 
 def format_front(res: dict) -> str:
-
+    """The text of ``govjax pareto``: the front, the dropped points, the chosen one, the
+    paper's settings against the front, its cost and hypervolumes."""
     d = res["default"]
     lines = [f"Pareto front ({len(res['points'])} points; std range "
              f"{res['std_range_pct'][0]:.1f}-{res['std_range_pct'][1]:.1f} % of the default's "
@@ -26,16 +67,17 @@ def format_front(res: dict) -> str:
     for i, p in enumerate(res["points"]):
         lines.append(f"{i + 1:>2} {p['distance_pu']:>10.3f} {p['distance_pct']:>6.1f} "
                      f"{p['movements']:>9.0f} {p['freq_std_hz']:>8.5f} {p['freq_std_pct']:>6.1f} "
-                     f"{p['response_time_s']:>6.1f}  {_fmt_settings(p['settings'])}"
+                     f"{p['response_time_s']:>6.1f}  {settings_text(p['settings'], digits=4)}"
                      + (f"; {res['fcr']} ok" if res.get("fcr") and p["constraints"].get(
                          "fcr", {}).get("passed") else ""))
     for p in res.get("dropped", []):
         lines.append(f"   dropped ({p['dropped_because']}): distance {p['distance_pu']:.3f}, "
-                     f"std {p['freq_std_hz']:.5f}: {_fmt_settings(p['settings'])}")
+                     f"std {p['freq_std_hz']:.5f}: {settings_text(p['settings'], digits=4)}")
     c = res.get("chosen")
     if c:
         lines.append(f"chosen (least travel at the default's std or better): "
-                     f"{_fmt_settings(c['settings'])}: distance {c['distance_pct'] - 100:+.1f} %, "
+                     f"{settings_text(c['settings'], digits=4)}: distance "
+                     f"{c['distance_pct'] - 100:+.1f} %, "
                      f"std {c['freq_std_pct'] - 100:+.2f} %")
     lines.append("paper settings:")
     for q, cmp_ in zip(res["paper"], res["paper_comparison"]):
@@ -62,26 +104,15 @@ def format_front(res: dict) -> str:
     return "\n".join(lines)
 
 
-def _fmt_settings(s: dict) -> str:
-    parts = [f"Kp {s['kp']:.4g}", f"Ki {s['ki']:.4g} 1/s"]
-    if s.get("tf"):
-        parts.append(f"Tf {s['tf']:.3g} s")
-    if s.get("dead_zone"):
-        parts.append(f"dead zone {s['dead_zone']:.3g} pu")
-    if s.get("floating_dead_zone"):
-        parts.append(f"floating dead zone {s['floating_dead_zone']:.3g} pu")
-    if s.get("bp") is not None and abs(s["bp"] - 0.04) > 1e-12:
-        parts.append(f"bp {s['bp']:.4g}")
-    return ", ".join(parts)
-
-
 def format_tune(res: dict) -> str:
+    """The text of ``govjax tune``: the tuned settings, their indicators against the default's,
+    the constraints, the held-out check and the cost."""
     d = res["default"]
     lines = [f"tuned ({'min distance' if res['objective'] == 'distance_pu' else 'min freq std'}"
              f" s.t. " + (f"freq std <= {res['bound']['freq_std_hz']:.5f} Hz"
                           if res["bound"]["freq_std_hz"] else
                           f"distance <= {res['bound']['distance_pu']:.3f} strokes") + "):",
-             f"  {_fmt_settings(res['settings'])}",
+             f"  {settings_text(res['settings'], digits=4)}",
              f"  distance {res['distance_pu']:.3f} strokes ({res['change_pct']['distance']:+.1f} %), "
              f"{res['movements']:.0f} movements, freq std {res['freq_std_hz']:.5f} Hz "
              f"({res['change_pct']['freq_std']:+.2f} %), response time {res['response_time_s']:.1f} s",
