@@ -1,7 +1,9 @@
 """govjax report (quick) and govjax data inspect, through the command line."""
 
+import base64
 import json
 import re
+import struct
 
 import numpy as np
 import pandas as pd
@@ -25,7 +27,37 @@ def gap_csv(tmp_path_factory):
     return p
 
 
-def test_report_html_is_one_self_contained_page(gap_csv, tmp_path, capsys):
+@pytest.fixture
+def kept_figures(monkeypatch):
+    """Figures stay open (pyplot.close does nothing) so that a test can read back what they
+    draw; returns a function listing them. They are closed afterwards."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    close = plt.close
+    monkeypatch.setattr(plt, "close", lambda *a, **k: None)
+    yield lambda: [plt.figure(n) for n in plt.get_fignums()]
+    close("all")
+
+
+def _png_size(data_uri: str) -> tuple:
+    """(width, height) in pixels of a base64 PNG data URI, from its IHDR chunk."""
+    png = base64.b64decode(data_uri.split(",", 1)[1])
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and png[12:16] == b"IHDR"
+    return struct.unpack(">II", png[16:24])
+
+
+def _titled(figs, start):
+    """The one figure whose suptitle or first axes' title starts with ``start``."""
+    got = [f for f in figs if (f._suptitle is not None and f._suptitle.get_text().startswith(start))
+           or f.axes[0].get_title().startswith(start)]
+    assert len(got) == 1, [f.axes[0].get_title() for f in figs]
+    return got[0]
+
+
+def test_report_html_is_one_self_contained_page(gap_csv, tmp_path, capsys, kept_figures):
     out = tmp_path / "r"
     pareto = tmp_path / "front.json"
     pareto.write_text(json.dumps({"front": [dict(distance_pu=d, freq_std_hz=s, label=lab)
@@ -42,10 +74,36 @@ def test_report_html_is_one_self_contained_page(gap_csv, tmp_path, capsys):
         assert head in page
     imgs = re.findall(r'<img [^>]*src="([^"]+)"', page)
     assert len(imgs) == 6 and all(s.startswith("data:image/png;base64,") for s in imgs)
+    # Tables 3 and 4 (13 x 8 in), spectrum (13 x 4.8 in), two traces (11 x 8 in) at 110 dpi;
+    # the Pareto front (10 x 6.5 in) at 120 dpi
+    assert [_png_size(s) for s in imgs] == [(1430, 880), (1430, 880), (1430, 528), (1210, 880),
+                                            (1210, 880), (1200, 780)]
     assert "http" not in page.replace("http-equiv", "")
     assert "segments" in page and "(split)" in page
     assert res["summary"]["segments"] == 2 and res["pareto"]["points"] == 3
     assert set(res["tables"]) == {"3", "4"}
+    _figures_draw_the_results(kept_figures(), res)
+
+
+def _figures_draw_the_results(figs, res):
+    """The report's figures drawn from its results: read back from their artists."""
+    assert len(figs) == 6
+    # the front of the JSON file, joined in order of distance and labelled with its labels
+    ax = _titled(figs, "Pareto front").axes[0]
+    assert ax.lines[0].get_xydata().tolist() == [[5, 0.06], [8, 0.052], [10, 0.05]]
+    assert [t.get_text() for t in ax.texts] == ["a", "b", "c"]
+    # Table 3: simulated and printed distance (% of the default row), bar by bar
+    rows = res["tables"]["3"]["rows"]
+    bars = [b.get_height() for b in _titled(figs, "Table 3").axes[0].patches]
+    assert bars == pytest.approx([r["sim_pct"]["distance_pu"] for r in rows]
+                                 + [r["paper"]["distance_pct"] for r in rows])
+    # the hour-long trace: its GVO line is the GVO whose std the JSON reports
+    tr = res["traces"]["trace_default"]
+    gvo = _titled(figs, tr["label"]).axes[1].lines[1].get_ydata()
+    assert len(gvo) >= 3600 and np.std(gvo) == pytest.approx(tr["gvo_std_pct"], rel=1e-9)
+    # the spectrum marks the dominant period
+    spec = _titled(figs, "Single-sided amplitude spectrum").axes[1]
+    assert spec.texts[0].get_text().startswith(f"{res['dominant_period_s']:.1f} s")
 
 
 def test_report_markdown_with_pngs_on_the_synthetic_record(tmp_path, capsys):

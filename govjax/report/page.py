@@ -9,9 +9,10 @@ embedded) or Markdown with PNG files beside it (``report.md``), holding
 3. the amplitude spectrum (paper Figure 9);
 4. hour-long traces (paper Figures 4 and 8): the hour with the largest frequency variation,
    with the default settings and with the floating dead zone of Table 4;
-5. the Pareto front of the tuner, when there is one: ``pareto=`` a JSON file (a list of
-   points, or a dict with ``front`` / ``points``, each point with ``distance_pu`` and
-   ``freq_std_hz`` and optionally ``settings``), or, otherwise the tuner's front of the record
+5. the Pareto front of the tuner (:func:`govjax.report.figures.pareto_front`): ``pareto=`` a
+   JSON file (the output of ``govjax pareto --json``, a dict with ``front``, or a list of
+   points, each point with ``distance_pu`` and ``freq_std_hz`` and optionally ``label`` and
+   ``settings``), or, otherwise the tuner's front of the record
    (:func:`govjax.analysis.pareto.report_front`).
 
 ``quick=True`` uses the first day only (for tests and a first look). A week takes a few
