@@ -13,11 +13,10 @@ from typing import Optional
 
 import numpy as np
 
-from ..paper import formulas
-
-from ..paper import tables as paper
 from ..model.governor import GovernorParams
 from ..sim.scan import Numerics, result_dict, simulate
+from . import formulas
+from . import tables as paper
 
 SIM_KEYS = ("distance_pu", "movements", "freq_mean_offset_hz", "freq_std_hz")
 # Numerics with which the paper's amounts were matched best (docs/model.md): output at 0.2 s,
@@ -26,6 +25,7 @@ REPRODUCE_NUMERICS = Numerics(dt=0.01, output_step=0.2, threshold=1e-4)
 
 
 def settings_dict(p: GovernorParams) -> dict:
+    """The settings as a dict of floats (the ``settings`` of every JSON result)."""
     return {k: float(v) for k, v in p._asdict().items()}
 
 
@@ -55,7 +55,7 @@ def reproduce_table(table: int, df, *, interval_s: float = 1.0,
     """Simulate every row of Table ``table`` (3 or 4) on ``df`` [pu] and compare to the paper.
 
     ``df`` may be a list of arrays, the segments of a record split by long gaps: each row is
-    then simulated segment by segment and summed (:func:`govjax.segments.simulate_dfs`)."""
+    then simulated segment by segment and summed (:func:`govjax.sim.segments.simulate_dfs`)."""
     if table not in paper.TABLES:
         raise ValueError(f"table must be 3 or 4, got {table!r}")
     rows_in = paper.TABLES[table]
