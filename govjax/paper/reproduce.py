@@ -13,11 +13,10 @@ from typing import Optional
 
 import numpy as np
 
-from ..paper import formulas
-
-from ..paper import tables as paper
 from ..model.governor import GovernorParams
 from ..sim.scan import Numerics, result_dict, simulate
+from . import formulas
+from . import tables as paper
 
 SIM_KEYS = ("distance_pu", "movements", "freq_mean_offset_hz", "freq_std_hz")
 # Numerics with which the paper's amounts were matched best (docs/model.md): output at 0.2 s,
@@ -26,6 +25,7 @@ REPRODUCE_NUMERICS = Numerics(dt=0.01, output_step=0.2, threshold=1e-4)
 
 
 def settings_dict(p: GovernorParams) -> dict:
+    """The settings as a dict of floats (the ``settings`` of every JSON result)."""
     return {k: float(v) for k, v in p._asdict().items()}
 
 
@@ -55,7 +55,7 @@ def reproduce_table(table: int, df, *, interval_s: float = 1.0,
     """Simulate every row of Table ``table`` (3 or 4) on ``df`` [pu] and compare to the paper.
 
     ``df`` may be a list of arrays, the segments of a record split by long gaps: each row is
-    then simulated segment by segment and summed (:func:`govjax.segments.simulate_dfs`)."""
+    then simulated segment by segment and summed (:func:`govjax.sim.segments.simulate_dfs`)."""
     if table not in paper.TABLES:
         raise ValueError(f"table must be 3 or 4, got {table!r}")
     rows_in = paper.TABLES[table]
@@ -132,70 +132,3 @@ def findings(table: int, rows: list) -> dict:
         "linear_filter_changes_distance_least": max(change[i] for i in lin)
         < min(change[i] for i in dz + fdz),
     }
-
-
-def _fmt(v, nd=2, pct=False):
-    if v is None:
-        return "-"
-    if pct:
-        return f"{v:.{nd}f} %"
-    return f"{v:.{nd}f}"
-
-
-def markdown(res: dict, title: Optional[str] = None) -> str:
-    """The table as Markdown: simulated (this run) next to the paper, relative to the default row."""
-    t = res["table"]
-    lines = [f"### {title or f'Table {t}'}", ""]
-    if t == 3:
-        head = ["No.", "Kp", "Ki", "D_y-2 (16)", "paper", "T_r (17)", "paper",
-                "distance", "paper", "amount", "paper", "50-mean", "paper", "std", "paper"]
-    else:
-        head = ["Filter", "setting", "(10)-(12)", "paper", "(13)/(15)", "paper",
-                "distance", "paper", "amount", "paper", "50-mean", "paper", "std", "paper"]
-    lines.append("| " + " | ".join(head) + " |")
-    lines.append("|" + "---|" * len(head))
-    for i, r in enumerate(res["rows"]):
-        s, sp, pp = r["settings"], r["sim_pct"], r["paper"]
-        if t == 3:
-            cells = [str(i + 1), f"{s['kp']:.1f}", f"{s['ki']:.3f}",
-                     _fmt(r["formula_pct"], pct=True), _fmt(pp["formula_pct"], pct=True),
-                     _fmt(r["response_time_pct"], pct=True), _fmt(pp["response_time_pct"], pct=True)]
-        else:
-            cells = [r["label"], _setting_text(s), _fmt(r["formula_pct"], pct=True),
-                     _fmt(pp["formula_pct"], pct=True), _fmt(r["formula_df_pct"], pct=True),
-                     _fmt(pp["formula_df_pct"], pct=True)]
-        cells += [_fmt(sp["distance_pu"], 1, True), _fmt(pp["distance_pct"], 1, True),
-                  _fmt(sp["movements"], 1, True), _fmt(pp["movements_pct"], 1, True),
-                  _fmt(sp["freq_mean_offset_hz"], 1, True), _fmt(pp["mean_offset_pct"], 1, True),
-                  _fmt(sp["freq_std_hz"], 1, True), _fmt(pp["std_pct"], 1, True)]
-        lines.append("| " + " | ".join(cells) + " |")
-    b = res["rows"][0]
-    lines += ["", f"Default row, absolute: formula {b['formula_distance_pu']:.1f} strokes; simulated "
-              f"{b['sim']['distance_pu']:.2f} strokes, {b['sim']['movements']:.0f} movements, "
-              f"50 - mean {b['sim']['freq_mean_offset_hz']:.3e} Hz, std {b['sim']['freq_std_hz']:.4f} Hz "
-              f"(paper, one month: 245.8 strokes, 73710, 1.552e-04 Hz, 0.0429 Hz)."]
-    n = res["numerics"]
-    data = res.get("data", {})
-    lines.append(
-        f"Numerics: dt {n['dt_s']} s, input {data.get('input_interp_used') or n['input_interp']}, "
-        f"GVO counted at {n['output_step_s']} s, threshold {n['threshold_pu']} pu; frequency "
-        "statistics at the input samples.")
-    if data.get("source"):
-        lines.append(f"Data: {data['source']}.")
-    f = res.get("findings", {})
-    if f:
-        lines.append("Paper's findings on this run: " + ", ".join(
-            f"{k.replace('_', ' ')}: {'yes' if v else 'NO'}" for k, v in f.items()) + ".")
-    return "\n".join(lines) + "\n"
-
-
-def _setting_text(s: dict) -> str:
-    if s["dead_zone"]:
-        return f"+-{s['dead_zone'] * 100:.2f} %"
-    if s["floating_dead_zone"]:
-        return f"2x{s['floating_dead_zone'] * 50:.2f} %"
-    if s["tf"]:
-        return f"Tf {s['tf']:.1f} s"
-    return "-"
-
-
