@@ -36,10 +36,6 @@ def check_mode(mode: str) -> str:
     return mode
 
 
-def is_smooth(mode: str) -> bool:
-    return mode != "exact"
-
-
 def smooth_relu(x, temperature, mode: str = "smooth"):
     """A smooth ramp max(x, 0) with corner width ``temperature`` T (exact as T -> 0).
 

@@ -30,39 +30,43 @@ from typing import NamedTuple
 import jax.numpy as jnp
 from jax import lax
 
-from ..model import filters
+from . import filters
 
 
 class GovernorParams(NamedTuple):
-    """The settings a plant owner can change (traced: gradients flow through them)."""
+    """The settings a plant owner can change (docs/model.md section 2). Floats, or arrays when
+    traced: gradients flow through them. Every filter is off (the identity) at 0."""
 
     kp: float = 1.0
-    """K_p, proportional gain [pu/pu] (Table 1: 1.0)."""
+    """K_p, proportional gain [pu/pu]; Table 1: 1.0."""
     ki: float = 5.0 / 12.0
-    """K_i, integral gain [1/s] (Table 1: 5/12)."""
+    """K_i, integral gain [1/s]; Table 1: 5/12 = 0.41667."""
     bp: float = 0.04
-    """b_p, permanent droop [pu/pu] (Table 1: 0.04)."""
+    """b_p, permanent droop [pu/pu]; Table 1 (EP1): 0.04."""
     tf: float = 0.0
-    """T_f, time constant of the linear filter 1/(T_f s + 1) [s], eq. (1); 0 = off."""
+    """T_f, time constant of the linear filter 1/(T_f s + 1) [s], eq. (1); default 0 (off),
+    Table 4 varies it."""
     dead_zone: float = 0.0
-    """E_dz, dead-zone half width [pu of frequency]; 0 = off."""
+    """E_dz, dead-zone half width [pu of frequency]; default 0 (off), Table 4's "+-0.01 %" is
+    0.0001."""
     floating_dead_zone: float = 0.0
-    """E_fdz, floating-dead-zone total band width [pu]; Table 4's "2 x 0.01 %" is 0.0002; 0 = off."""
+    """E_fdz, floating-dead-zone total band width [pu of frequency]; default 0 (off), Table 4's
+    "2 x 0.01 %" is 0.0002."""
 
 
 DEFAULT_SETTINGS = GovernorParams()
-SETTING_NAMES = GovernorParams._fields
 
 
 class Mechanics(NamedTuple):
-    """Fixed mechanical properties of the actuator (Table 1). Static: hashable floats."""
+    """Fixed mechanical properties of the actuator (docs/model.md section 2). Static: hashable
+    floats, part of a compiled scan's key."""
 
     ty: float = 0.25
-    """T_y, servo-motor lag [s]."""
+    """T_y, servo-motor lag [s]; Table 1 "Lag": 0.25."""
     by: float = 0.00029
-    """B_y, backlash total band width [pu of stroke]."""
+    """B_y, backlash total band width [pu of stroke]; Table 1: 0.00029."""
     td: float = 0.097
-    """T_d, pure delay [s]."""
+    """T_d, pure delay [s]; Table 1: 0.097."""
 
 
 def validate_settings(p: GovernorParams, mech: Mechanics | None = None) -> None:

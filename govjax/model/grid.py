@@ -22,24 +22,26 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-
-from ..model import filters
+from . import filters
 
 
 class GridParams(NamedTuple):
-    """Parameters of the plant and the grid (Table 2). Static: hashable floats."""
+    """Parameters of the plant and the grid (docs/model.md section 3). Static: hashable floats,
+    part of a compiled scan's key."""
 
     k: float = 0.4
-    """K, plant scaling factor [pu] = 10 x b_p with the default b_p 0.04. Kept fixed when a
-    setting changes b_p, so that b_p changes the system's regulating strength (Section 3.1)."""
+    """K, plant scaling factor [pu]; Table 2: "10 x b_p" = 0.4 with the default b_p 0.04. Kept
+    fixed when a setting changes b_p, so that b_p changes the system's regulating strength
+    (Section 3.1)."""
     tw: float = 1.5
-    """T_w, water time constant [s]."""
+    """T_w, water time constant [s]; Table 2: 1.5."""
     m: float = 13.0
-    """M, system inertia [s]."""
+    """M, system inertia [s]; Table 2: 13."""
     d: float = 0.5
-    """D, load damping constant [pu]."""
+    """D, load damping constant [pu]; Table 2: 0.5."""
     tp: float = 0.1
-    """t_p, time constant of the grid inverse's noise pole [s] (Section 2.1.3)."""
+    """t_p, time constant of the grid inverse's noise pole [s]; not in Table 2: 0.1 s
+    (Section 2.1.3, docs/model.md section 3)."""
 
 
 def validate_grid(g: GridParams) -> None:

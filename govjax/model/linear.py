@@ -13,6 +13,7 @@ import jax.numpy as jnp
 
 from . import governor as gv
 from . import grid as gr
+from .loop import closed_loop_step
 from .governor import GovernorParams, Mechanics
 from .grid import GridParams
 
@@ -51,10 +52,9 @@ def step_matrices(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechani
         return _state_vector(gs)
 
     def closed(x):
-        q, df = x[5 + nb], x[6 + nb]
-        gs, y = gv.governor_step(p, c, unpack(x), -df, cfg, 1e-6)
-        q, dpm = gr.plant_step(q, y, grid, gc)
-        return _state_vector(gs, q, gr.grid_step(df, dpm, grid, gc))
+        gs, q, df, _ = closed_loop_step(p, c, unpack(x), x[5 + nb], x[6 + nb], 0.0, cfg, grid,
+                                        gc, 1e-6)
+        return _state_vector(gs, q, df)
 
     return (jax.jacfwd(closed)(jnp.zeros(7 + nb)), jax.jacfwd(governor)(jnp.zeros(5 + nb)))
 

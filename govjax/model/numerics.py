@@ -1,0 +1,37 @@
+"""How a run is discretised and counted: the integration step (docs/model.md section 4), the
+input between samples (section 5), the output step, threshold and stop tolerance of the movement
+indicators (section 6). Settings of the method, not of the plant: every figure govjax prints
+says them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+STOP_TOL = 1e-12
+"""A GVO step of at most this [pu of stroke] between output samples is a stop, which ends a
+movement (docs/model.md section 6)."""
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """How a run is discretised and counted. Static (hashable): part of a compiled scan's key."""
+
+    dt: float = 0.01
+    """Integration step [s]."""
+    output_step: float = 0.2
+    """Step at which the GVO is sampled for the movement indicators [s]."""
+    input_interp: str = "linear"
+    """Input between samples: ``hold`` or ``linear`` (``change-point`` is applied at load time)."""
+    threshold: float = 0.0
+    """Movements shorter than this [pu of stroke] are noise, left out of amount and distance."""
+    stop_tol: float = STOP_TOL
+    """A GVO step of at most this [pu] is a stop, which ends a movement."""
+    chunk_intervals: int = 3600
+    """Input intervals per compiled call (progress granularity; 1 h of 1 s data)."""
+
+    def as_dict(self) -> dict:
+        return dict(dt_s=self.dt, output_step_s=self.output_step, input_interp=self.input_interp,
+                    threshold_pu=self.threshold, stop_tol_pu=self.stop_tol,
+                    integration="exact discretisation for inputs held over each step (ZOH)",
+                    delay="linear interpolation between buffered steps")
