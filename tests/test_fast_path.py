@@ -9,7 +9,8 @@ import pytest
 import govjax  # noqa: F401
 import jax
 from govjax import GovernorParams, Mechanics, Numerics
-from govjax.sim import scan as sm
+from govjax.sim import engine as sm
+from govjax.sim import simulate as drv
 
 from test_simulator import random_frequency
 
@@ -20,10 +21,10 @@ def record():
 
 
 def _both(monkeypatch, df, **kw):
-    fast = sm.simulate(df, **kw)
-    make = sm.make_config
-    monkeypatch.setattr(sm, "make_config", lambda *a, **k: replace(make(*a, **k), fast=False))
-    plain = sm.simulate(df, **kw)
+    fast = drv.simulate(df, **kw)
+    make = drv.make_config
+    monkeypatch.setattr(drv, "make_config", lambda *a, **k: replace(make(*a, **k), fast=False))
+    plain = drv.simulate(df, **kw)
     monkeypatch.undo()
     return fast, plain
 
@@ -65,7 +66,7 @@ def test_state_between_chunks_is_the_plain_layout(record, batched):
     plain_cfg = replace(cfg, fast=False)
     assert sm._body(cfg) is not sm._interval and sm._body(plain_cfg) is sm._interval
     ri = sm.run_inputs(GovernorParams(kp=2.0), cfg)
-    nxt, valid = sm._chunks(record, 300)
+    nxt, valid = sm.chunk_record(record, 300)
     s_fast = sm.initial_state(cfg, record[0])
     s_plain = s_fast
     run = sm.run_chunk_batched if batched else sm.run_chunk

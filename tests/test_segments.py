@@ -12,8 +12,9 @@ from govjax import cli
 from govjax.sim import scan as simulator
 from govjax.data import DataError, FrequencyRecord, synthetic_nordic
 from govjax.data.readers import read_frequency
-from govjax.sim.segments import (SegmentedRecord, inputs_for_scan, merge_moments, simulate_dfs,
-                             simulate_segments)
+from govjax.data.segments import SegmentedRecord, inputs_for_scan
+from govjax.sim.indicators import merge_mean_std
+from govjax.sim.segments import simulate_dfs, simulate_segments
 
 T0 = pd.Timestamp("2015-01-01", tz="UTC")
 
@@ -29,7 +30,7 @@ def two_parts():
 def test_merge_moments_is_exact():
     rng = np.random.default_rng(1)
     x, y = rng.normal(1, 2, 100), rng.normal(-3, 0.5, 37)
-    n, m, s = merge_moments([(x.size, x.mean(), x.std()), (y.size, y.mean(), y.std())])
+    n, m, s = merge_mean_std([(x.size, x.mean(), x.std()), (y.size, y.mean(), y.std())])
     z = np.concatenate([x, y])
     assert n == 137 and m == pytest.approx(z.mean()) and s == pytest.approx(z.std())
 

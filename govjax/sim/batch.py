@@ -36,10 +36,13 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from ..sim import scan as sm
-from ..model.governor import GovernorParams, Mechanics, validate_settings
+from ..model import governor as gv
+from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
-from ..sim.scan import Numerics, SimResult
+from ..model.numerics import Numerics
+from . import engine as sm
+from . import indicators as mt
+from .simulate import SimResult, summarize, validate_inputs
 
 AXIS = "batch"
 """The mesh axis name along which batches (of settings, or of time chunks) are sharded."""
@@ -76,24 +79,15 @@ def stack_settings(settings) -> GovernorParams:
     return GovernorParams(*[np.ascontiguousarray(c, np.float64) for c in cols])
 
 
-def _validate(p: GovernorParams, mech: Mechanics) -> None:
-    n = p.kp.shape[0]
-    for i in range(n):
-        try:
-            validate_settings(GovernorParams(*[c[i] for c in p]), mech if i == 0 else None)
-        except ValueError as e:
-            raise ValueError(f"setting {i}: {e}") from None
-
-
 def state_axes(cfg: sm.SimConfig) -> sm.SimState:
     """vmap axes of a batch's ``SimState``: 0 where the state depends on the settings, None
     for the parts that do not (measured input, reference governor, grid inverse)."""
-    gov = sm.gv.GovState(0, 0, 0, 0, 0, 0)
+    gov = gv.GovState(0, 0, 0, 0, 0, 0)
     loop = sm.ClosedLoop(None, None, None, gov, 0, 0) if cfg.closed_loop else None
-    mov = jax.tree_util.tree_map(lambda _: 0, sm.initial_state(cfg, 0.0).mov)
+    mov = jax.tree_util.tree_map(lambda _: 0, cfg.indicators.init()) if cfg.open_loop else None
     return sm.SimState(None, gov if cfg.open_loop else None, mov, loop,
-                       sm.mt.Moments(0, 0, 0) if cfg.closed_loop else None,
-                       sm.mt.Moments(None, None, None))
+                       mt.Moments(0, 0, 0) if cfg.closed_loop else None,
+                       mt.Moments(None, None, None))
 
 
 def _shardings(axes, example, mesh: Optional[Mesh]):
@@ -137,7 +131,7 @@ def _compiled(cfg: sm.SimConfig, mesh: Optional[Mesh]):
 
     def summary_one(s):
         s = sm.finalize(cfg, s)
-        return sm.summarize(cfg, s, 0.0)._replace(duration_s=jnp.float64(0.0))
+        return summarize(cfg, s, 0.0)._replace(duration_s=jnp.float64(0.0))
 
     init = jax.vmap(init_one, in_axes=(p_ax, None), out_axes=ax)
     chunk = jax.vmap(chunk_one, in_axes=(p_ax, None, ax, None), out_axes=ax)
@@ -189,8 +183,8 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
     ``jax.sharding.Mesh`` with the one axis ``"batch"``) share each batch.
     """
     p_all = stack_settings(settings)
-    _validate(p_all, mech)
-    df, (nxt, valid) = sm._prepare(df, interval_s, numerics)
+    df = validate_inputs(df, p_all, mech, interval_s)
+    nxt, valid = sm.chunk_record(df, numerics.chunk_intervals)
     cfg = sm.make_config(interval_s, numerics, mech, grid, mode, open_loop, closed_loop)
     mesh = _resolve_mesh(devices)
     n_dev = 1 if mesh is None else mesh.devices.size

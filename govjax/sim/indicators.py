@@ -7,15 +7,38 @@ maximal run of consecutive output samples in which y changes in one direction wi
 stopping; a reversal, or a stop (|dy| <= ``stop_tol``, 1e-12 pu), ends it. A movement whose own
 distance is below ``threshold`` is noise: it is left out of both the amount and the
 distance, without merging its neighbours.
+
+The movement indicators differ by mode: exact mode counts true movements (``ExactMovement``),
+smooth mode a differentiable relaxation of them (``SmoothMovement``). ``indicators_for(mode)``
+picks one once; every driver then uses its methods:
+
+- ``init()``: the state at the record's start;
+- ``step(state, y, valid, temperature)``: feed one output sample of the GVO y [pu];
+- ``finish(state)``: close the record (the movement in progress);
+- ``reset(state)``: zero what was accumulated, keep the movement in progress (after a warm-up);
+- ``merge(states)``: one finished state from consecutive chunks' states (chunk axis first);
+- ``summary(state)``: (distance [pu], amount, raw distance [pu]).
+
+The frequency statistics (``Moments``) are the same in every mode.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import math
+from dataclasses import dataclass
+from typing import NamedTuple, Union
 
+import jax
 import jax.numpy as jnp
+import numpy as np
 
-STOP_TOL = 1e-12
+from ..model.filters import smooth_abs, smooth_sign
+from ..model.numerics import STOP_TOL
+
+DISTANCE_SCALE = 0.01
+"""Smooth mode: the smooth |dy| of the distance and the smooth sign of the amount use
+temperature x DISTANCE_SCALE [pu per output step]: the GVO's steps are much smaller than the
+filters' widths (docs/model.md: at a scale of 1e-6 the distance came out 4 % low; 1e-8 was right)."""
 
 
 class MovementState(NamedTuple):
@@ -84,8 +107,6 @@ def smooth_movement_step(ms: SmoothMovementState, y, scale, valid=True) -> Smoot
       sigma is -1, 0 or +1. Steps well below s count as stops, so s plays the role of the
       stop tolerance; exact mode's threshold has no smooth counterpart and is not applied.
     """
-    from ..model.filters import smooth_abs, smooth_sign
-
     dy = y - ms.y_prev
     sigma = smooth_sign(dy, scale)
     turn = smooth_abs(sigma - ms.sigma, SIGMA_SCALE)
@@ -107,6 +128,78 @@ def movement_finalize(ms: MovementState, threshold) -> MovementState:
     return MovementState(ms.y_prev, z, z, count, distance, ms.raw)
 
 
+@dataclass(frozen=True)
+class ExactMovement:
+    """Exact mode's movement indicators (docs/model.md section 6). Static: hashable."""
+
+    threshold: float = 0.0
+    """Movements shorter than this [pu of stroke] are left out of amount and distance."""
+    stop_tol: float = STOP_TOL
+    """A GVO step of at most this [pu] is a stop."""
+
+    def init(self) -> MovementState:
+        return movement_init()
+
+    def step(self, ms: MovementState, y, valid, temperature) -> MovementState:
+        return movement_step(ms, y, self.threshold, self.stop_tol, valid)
+
+    def finish(self, ms: MovementState) -> MovementState:
+        return movement_finalize(ms, self.threshold)
+
+    def reset(self, ms: MovementState) -> MovementState:
+        z = jnp.zeros_like(ms.distance)
+        return ms._replace(count=z, distance=z, raw=z)
+
+    def merge(self, ms: MovementState) -> MovementState:
+        """Each chunk counted the movements that ended inside it; the last chunk's movement in
+        progress is closed here."""
+        closed = self.finish(jax.tree_util.tree_map(lambda a: jnp.asarray(a[-1]), ms))
+        return closed._replace(count=np.sum(ms.count[:-1]) + float(closed.count),
+                               distance=np.sum(ms.distance[:-1]) + float(closed.distance),
+                               raw=np.sum(ms.raw))
+
+    def summary(self, ms: MovementState):
+        return ms.distance, ms.count, ms.raw
+
+
+@dataclass(frozen=True)
+class SmoothMovement:
+    """Smooth mode's movement indicators (docs/model.md section 7): differentiable. Static."""
+
+    distance_scale: float = DISTANCE_SCALE
+    """The smooth |dy| and sign use temperature x this [pu per output step]."""
+
+    def init(self) -> SmoothMovementState:
+        return smooth_movement_init()
+
+    def step(self, ms: SmoothMovementState, y, valid, temperature) -> SmoothMovementState:
+        return smooth_movement_step(ms, y, temperature * self.distance_scale, valid)
+
+    def finish(self, ms: SmoothMovementState) -> SmoothMovementState:
+        return ms
+
+    def reset(self, ms: SmoothMovementState) -> SmoothMovementState:
+        z = jnp.zeros_like(ms.distance)
+        return ms._replace(turns=z, distance=z)
+
+    def merge(self, ms: SmoothMovementState) -> SmoothMovementState:
+        last = jax.tree_util.tree_map(lambda a: a[-1], ms)
+        return last._replace(turns=np.sum(ms.turns), distance=np.sum(ms.distance))
+
+    def summary(self, ms: SmoothMovementState):
+        return ms.distance, smooth_movement_amount(ms), ms.distance
+
+
+Indicators = Union[ExactMovement, SmoothMovement]
+
+
+def indicators_for(mode: str, threshold: float = 0.0, stop_tol: float = STOP_TOL) -> Indicators:
+    """The movement indicators of ``mode`` ("exact" or one of the smooth modes)."""
+    if mode == "exact":
+        return ExactMovement(float(threshold), float(stop_tol))
+    return SmoothMovement()
+
+
 class Moments(NamedTuple):
     """Running count, sum and sum of squares (float64) of a signal."""
 
@@ -125,8 +218,21 @@ def moments_step(m: Moments, x, valid=True) -> Moments:
     return Moments(m.n + w, m.s1 + w * x, m.s2 + w * x * x)
 
 
-def moments_merge(a: Moments, b: Moments) -> Moments:
-    return Moments(a.n + b.n, a.s1 + b.s1, a.s2 + b.s2)
+def moments_total(m: Moments) -> Moments:
+    """The moments of consecutive chunks together, from their ``Moments`` stacked along a
+    first axis (NumPy): the counts, sums and sums of squares add."""
+    return Moments(*[np.sum(v) for v in m])
+
+
+def merge_mean_std(parts) -> tuple:
+    """(count, mean, std) of the union of samples from [(count, mean, std), ...], for results
+    whose sums are gone (population std)."""
+    n = float(sum(p[0] for p in parts))
+    if n <= 0:
+        return 0.0, math.nan, math.nan
+    mean = sum(p[0] * p[1] for p in parts) / n
+    m2 = sum(p[0] * (p[2] ** 2 + (p[1] - mean) ** 2) for p in parts) / n
+    return n, float(mean), float(math.sqrt(max(m2, 0.0)))
 
 
 def mean_std(m: Moments):
@@ -138,8 +244,6 @@ def mean_std(m: Moments):
 
 
 def _select(pred, a, b):
-    import jax
-
     return jax.tree_util.tree_map(lambda u, v: jnp.where(pred, u, v), a, b)
 
 
@@ -149,8 +253,6 @@ def movements_numpy(y, threshold=0.0, stop_tol=STOP_TOL):
     Returns (amount, distance) with the same definitions as the scan. y[0] is compared
     against the steady state 0 only if ``y`` starts with it; pass the series as measured.
     """
-    import numpy as np
-
     y = np.asarray(y, dtype=np.float64)
     dy = np.diff(y)
     amount, distance = 0, 0.0

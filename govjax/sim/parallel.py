@@ -39,12 +39,13 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import NamedSharding, PartitionSpec
 
-from ..sim import indicators as mt
-from ..sim import scan as sm
-from ..sim.batch import AXIS, _fetch, _put, _resolve_mesh
-from ..model.governor import GovernorParams, Mechanics, validate_settings
+from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
-from ..sim.scan import Numerics, SimResult
+from ..model.numerics import Numerics
+from . import engine as sm
+from . import indicators as mt
+from .batch import AXIS, _fetch, _put, _resolve_mesh
+from .simulate import SimResult, summarize, validate_inputs
 
 DEFAULT_WARMUP_S = 900.0
 DEFAULT_CHUNKS = 64
@@ -53,13 +54,7 @@ DEFAULT_CHUNKS = 64
 def _reset_indicators(cfg: sm.SimConfig, s: sm.SimState) -> sm.SimState:
     """Zero the accumulated indicators, keep the dynamic state (incl. the movement in
     progress: its direction and distance so far)."""
-    mov = s.mov
-    if cfg.open_loop:
-        z = jnp.zeros_like(mov.distance)
-        if cfg.step.mode == "exact":
-            mov = mov._replace(count=z, distance=z, raw=z)
-        else:
-            mov = mov._replace(turns=z, distance=z)
+    mov = cfg.indicators.reset(s.mov) if cfg.open_loop else s.mov
     freq = mt.moments_init() if cfg.closed_loop else s.freq
     return s._replace(mov=mov, freq=freq, meas=mt.moments_init())
 
@@ -106,8 +101,7 @@ def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
     warm-up did not forget (measure it for your data: benchmarks/bench_scan.py). The number
     of chunks padded to the device count is sharded over ``devices`` (default all).
     """
-    validate_settings(params, mech)
-    df, _ = sm._prepare(df, interval_s, numerics)
+    df = validate_inputs(df, params, mech, interval_s)
     if not warmup_s >= 0:
         raise ValueError(f"warmup_s = {warmup_s} must be >= 0 s")
     cfg = sm.make_config(interval_s, numerics, mech, grid, mode, open_loop, closed_loop)
@@ -141,18 +135,8 @@ def _stitch(cfg: sm.SimConfig, s: sm.SimState, k: int, duration_s: float) -> Sim
     progress at the record's end (last chunk)."""
     take = lambda a: np.asarray(a)[:k]  # noqa: E731
     s = jax.tree_util.tree_map(take, s)
-    mov = s.mov
-    if cfg.open_loop and cfg.step.mode == "exact":
-        last = jax.tree_util.tree_map(lambda a: jnp.asarray(a[-1]), mov)
-        closed = mt.movement_finalize(last, cfg.threshold)
-        mov = mov._replace(count=np.sum(mov.count[:-1]) + float(closed.count),
-                           distance=np.sum(mov.distance[:-1]) + float(closed.distance),
-                           raw=np.sum(mov.raw))
-    elif cfg.open_loop:
-        mov = mov._replace(turns=np.sum(mov.turns), distance=np.sum(mov.distance),
-                           mu=mov.mu[-1])
-    merged = lambda m: mt.Moments(*[np.sum(v) for v in m])  # noqa: E731
-    s = s._replace(mov=mov, freq=merged(s.freq) if cfg.closed_loop else None,
-                   meas=merged(s.meas))
-    r = sm.summarize(cfg, s, duration_s)
+    s = s._replace(mov=cfg.indicators.merge(s.mov) if cfg.open_loop else None,
+                   freq=mt.moments_total(s.freq) if cfg.closed_loop else None,
+                   meas=mt.moments_total(s.meas))
+    r = summarize(cfg, s, duration_s)
     return jax.tree_util.tree_map(lambda v: float(v) if not isinstance(v, float) else v, r)

@@ -34,9 +34,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model.governor import GovernorParams, Mechanics, validate_settings
+from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
-from ..sim.scan import Numerics, make_config, simulate_traced
+from ..model.numerics import Numerics
+from .engine import make_config
+from .simulate import simulate_traced, validate_inputs
 
 WRT = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone")
 OUTPUTS = ("distance_pu", "freq_std_hz", "movements")
@@ -109,10 +111,7 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
         raise ValueError("gradients need mode='smooth' (exact mode is not differentiable)")
     if not (temperature > 0 and math.isfinite(temperature)):
         raise ValueError(f"temperature = {temperature} must be > 0 pu in smooth mode (e.g. 1e-6)")
-    validate_settings(params, mech)
-    df = np.asarray(df, np.float64)
-    if df.ndim != 1 or df.size < 2 or not np.all(np.isfinite(df)):
-        raise ValueError("df must be a finite 1-D record of at least two samples [pu]")
+    df = validate_inputs(df, params, mech, interval_s)
     need_open = any(o in ("distance_pu", "movements") for o in outputs)
     need_closed = "freq_std_hz" in outputs
     cfg = make_config(interval_s, numerics, mech, grid, mode, need_open, need_closed)

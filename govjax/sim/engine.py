@@ -1,0 +1,387 @@
+"""The one scan that composes the blocks: governor, plant, grid, grid inverse, indicators.
+
+Its configuration (``make_config``), state (``initial_state``), one integration step
+(``_substep``), the bodies of one input interval (``_interval``, ``_interval_fast``) and the
+scan over a chunk of intervals (``run_chunk``). The drivers on top of it (``simulate``,
+``trace``, ``simulate_traced``) are in ``govjax.sim.simulate``.
+
+Layout of the scan
+------------------
+The input is a frequency record sampled every ``interval_s`` (1 s for the shared data), as a
+deviation df = (f - 50) / 50 in pu. An outer ``lax.scan`` runs over the record's intervals; the
+carry holds the value at the start of the interval; each interval is ``n_sub = interval / dt``
+integration steps, in ``n_sub / m`` output blocks of ``m = output_step / dt`` steps. Between
+samples the input is held (``hold``) or linearly interpolated (``linear``; ``change-point`` is
+linear interpolation between the data's change points, done when the data are loaded).
+
+Two systems can run in the same scan (static switches):
+
+- ``open_loop``: the governor under study driven by the measured frequency; its GVO, sampled
+  at the output step, feeds the movement indicators (paper: the GV columns of Tables 3-4);
+- ``closed_loop``: the Nordic power system. The grid inverse runs a reference governor
+  (default settings, Table 1, no filter) on the measured frequency to get the load
+  disturbance dP_L on the fly, and the closed loop (governor under study, plant, grid) turns
+  dP_L into the frequency the settings would have produced. Its mean and standard deviation are
+  accumulated at the input samples (every 1 s for 1 s data).
+
+Nothing of length of the record is stored: every indicator is accumulated in the carry.
+
+The record is processed in chunks of ``chunk_intervals`` intervals (one compiled function,
+reused; the last chunk is padded and masked), so that a progress bar can follow long runs.
+For gradients and batched sweeps the same chunk body runs inside one ``lax.scan`` over chunks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from functools import partial
+from typing import Any, NamedTuple, Optional
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..model import governor as gv
+from ..model import grid as gr
+from ..model.governor import GovernorParams, Mechanics
+from ..model.grid import GridParams
+from ..model.loop import closed_loop_step, grid_inverse_step, plant_grid_step
+from ..model.numerics import Numerics
+from . import indicators as mt
+
+INTERPS = ("hold", "linear")
+# Inner-scan unroll: measured (2 cores, closed+open loop) 41 ns/step at 1, 58 at 4, 168 at 19:
+# XLA's CPU backend keeps a small loop body on its fast path; unrolling grows it past that.
+# (perf branch: the unrolled loops are still hoisted into one compiled function; what grows is
+# the work: XLA's loop fusion duplicates cheap producers into every consumer, and in an
+# unrolled recurrence that recomputes earlier steps inside later ones. A Python-unrolled
+# block of 20 steps with static ring positions was 3x slower for the same reason.)
+UNROLL = 1
+F0 = 50.0
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Static configuration of one compiled scan."""
+
+    step: gv.StepConfig
+    ref_step: gv.StepConfig
+    grid: GridParams
+    n_sub: int
+    m_out: int
+    interp: str
+    indicators: mt.Indicators
+    """The movement indicators of the mode (``indicators.indicators_for``)."""
+    open_loop: bool
+    closed_loop: bool
+    record: bool = False
+    fast: bool = True
+    """Exact mode: run the rearranged loop ``_interval_fast`` (False: the plain ``_interval``,
+    same results; kept for comparisons). Part of the jit cache key, being static."""
+
+    @property
+    def n_out(self) -> int:
+        return self.n_sub // self.m_out
+
+
+def _ratio(a: float, b: float, what: str) -> int:
+    r = a / b
+    n = int(round(r))
+    if n < 1 or abs(r - n) > 1e-9 * max(1.0, r):
+        raise ValueError(what)
+    return n
+
+
+def make_config(interval_s: float, numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
+                grid: GridParams = GridParams(), mode: str = "exact", open_loop: bool = True,
+                closed_loop: bool = True) -> SimConfig:
+    if numerics.input_interp not in INTERPS:
+        raise ValueError(f"input_interp must be one of {INTERPS} in the scan "
+                         f"(change-point is applied when loading), got {numerics.input_interp!r}")
+    step = gv.StepConfig.make(numerics.dt, mech, mode)
+    n_sub = _ratio(interval_s, numerics.dt,
+                   f"the input interval {interval_s} s must be a whole number of integration "
+                   f"steps dt = {numerics.dt} s")
+    m_out = _ratio(numerics.output_step, numerics.dt,
+                   f"the output step {numerics.output_step} s must be a whole number of "
+                   f"integration steps dt = {numerics.dt} s")
+    if n_sub % m_out:
+        raise ValueError(f"the output step {numerics.output_step} s must divide the input interval "
+                         f"{interval_s} s (e.g. 0.1, 0.2, 0.5 or 1 s for 1 s data)")
+    if numerics.threshold < 0:
+        raise ValueError(f"threshold = {numerics.threshold} must be >= 0 pu")
+    gr.validate_grid(grid)
+    return SimConfig(step, replace(step, mode="exact"), grid, n_sub, m_out, numerics.input_interp,
+                     mt.indicators_for(mode, numerics.threshold, numerics.stop_tol), open_loop,
+                     closed_loop)
+
+
+class ClosedLoop(NamedTuple):
+    ref: gv.GovState       # reference governor (defaults) on the measured frequency
+    q_ref: jnp.ndarray     # its plant's lag state
+    w_f: jnp.ndarray       # grid inverse's pole state
+    gov: gv.GovState       # governor under study inside the loop
+    q: jnp.ndarray         # its plant's lag state
+    df: jnp.ndarray        # simulated frequency deviation [pu]
+
+
+class SimState(NamedTuple):
+    f_prev: jnp.ndarray          # measured df at the start of the current interval [pu]
+    open: Optional[gv.GovState]  # open-loop governor
+    mov: Any                     # state of ``cfg.indicators`` (open loop only, else None)
+    loop: Optional[ClosedLoop]
+    freq: Optional[mt.Moments]   # simulated frequency deviation [Hz]
+    meas: mt.Moments             # measured frequency deviation [Hz]
+
+
+def initial_state(cfg: SimConfig, df0) -> SimState:
+    df0 = jnp.asarray(df0, jnp.float64)
+    z = jnp.zeros((), jnp.float64)
+    loop = None
+    if cfg.closed_loop:
+        # the pole of the grid inverse starts at the net power that holds df0 steady
+        loop = ClosedLoop(gv.initial_state(cfg.ref_step), z, cfg.grid.d * df0,
+                          gv.initial_state(cfg.step), z, df0)
+    return SimState(
+        df0,
+        gv.initial_state(cfg.step) if cfg.open_loop else None,
+        cfg.indicators.init() if cfg.open_loop else None,
+        loop,
+        mt.moments_init() if cfg.closed_loop else None,
+        mt.moments_init(),
+    )
+
+
+class RunInputs(NamedTuple):
+    """Per-run traced constants: settings and their derived coefficients."""
+
+    p: GovernorParams
+    c: gv.GovCoeffs
+    ref_c: gv.GovCoeffs
+    temperature: Any
+
+
+def run_inputs(p: GovernorParams, cfg: SimConfig, temperature=0.0) -> RunInputs:
+    p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
+    ref = GovernorParams()
+    return RunInputs(p, gv.coefficients(p, cfg.step), gv.coefficients(ref, cfg.ref_step),
+                     jnp.asarray(temperature, jnp.float64))
+
+
+def _substep(ri: RunInputs, cfg: SimConfig, gc: gr.GridCoeffs, s: SimState, df_meas, df_next,
+             sample_out: bool, valid):
+    """One integration step of every system in the scan. Returns (state, recorded outputs)."""
+    open_, mov, loop = s.open, s.mov, s.loop
+    out = {"df_meas": df_meas} if (sample_out and cfg.record) else None
+    if cfg.open_loop:
+        open_, y = gv.governor_step(ri.p, ri.c, open_, -df_meas, cfg.step, ri.temperature)
+        if sample_out:
+            mov = cfg.indicators.step(mov, y, valid, ri.temperature)
+        if out is not None:
+            out["y_open"] = y
+    if cfg.closed_loop:
+        ref, y_ref = gv.governor_step(GovernorParams(), ri.ref_c, loop.ref, -df_meas, cfg.ref_step)
+        q_ref, w_f, dpl = grid_inverse_step(loop.q_ref, loop.w_f, y_ref, df_meas, df_next,
+                                            cfg.grid, gc)
+        gov, q, df, y_cl = closed_loop_step(ri.p, ri.c, loop.gov, loop.q, loop.df, dpl, cfg.step,
+                                            cfg.grid, gc, ri.temperature)
+        if out is not None:
+            out.update(y_ref=y_ref, y_cl=y_cl, df_cl=loop.df, dpl=dpl)
+        loop = ClosedLoop(ref, q_ref, w_f, gov, q, df)
+    return s._replace(open=open_, mov=mov, loop=loop), out
+
+
+def _interval_start(cfg: SimConfig, s: SimState, xs):
+    """What every interval [t_i, t_{i+1}) starts with: the statistics at the input sample t_i,
+    and the input at its integration steps. Returns (state, f1, valid, value(jj))."""
+    f1, valid = xs
+    f0 = s.f_prev
+    meas = mt.moments_step(s.meas, F0 * f0, valid)
+    freq = mt.moments_step(s.freq, F0 * s.loop.df, valid) if cfg.closed_loop else s.freq
+    slope = f1 - f0
+    n = cfg.n_sub
+
+    def value(jj):
+        # input at step jj of the interval (jj may be traced: block index * m + j)
+        if cfg.interp == "linear":
+            return f0 + slope * (jj / n)
+        return jnp.where(jj >= n, f1, f0)
+
+    return s._replace(meas=meas, freq=freq), f1, valid, value
+
+
+def _interval(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
+    """All integration steps of one input interval [t_i, t_{i+1})."""
+    s, f1, valid, value = _interval_start(cfg, s, xs)
+    gc = gr.coefficients(cfg.grid, cfg.step.dt)
+
+    def step(s, jj, sample):
+        return _substep(ri, cfg, gc, s, value(jj), value(jj + 1), sample, valid)
+
+    def block(s, b):
+        # m_out steps; the first is an output sample, the others an inner scan
+        base = b * cfg.m_out
+        s, out = step(s, base, True)
+        if cfg.m_out > 1:
+            s, _ = jax.lax.scan(lambda s, j: (step(s, base + j, False)[0], None), s,
+                                jnp.arange(1, cfg.m_out), unroll=UNROLL)
+        return s, out
+
+    s, outs = jax.lax.scan(block, s, jnp.arange(cfg.n_out))
+    return s._replace(f_prev=f1), outs
+
+
+def _stack(trees):
+    return jax.tree_util.tree_map(lambda *a: jnp.stack(a, axis=-1), *trees)
+
+
+def _unstack(stacked, n):
+    return [jax.tree_util.tree_map(lambda a: a[..., i], stacked) for i in range(n)]
+
+
+def _lane_groups(cfg: SimConfig, stacked: bool):
+    """Which governors ('open', 'ref', 'gov', as present) share one stacked state.
+
+    In smooth mode the reference governor stays exact (it does not depend on the settings),
+    so it is a group of its own."""
+    lanes = (("open",) if cfg.open_loop else ()) + (("ref", "gov") if cfg.closed_loop else ())
+    if not stacked:
+        return tuple((n,) for n in lanes)
+    if cfg.step.mode == "exact" or not cfg.closed_loop:
+        return (lanes,)
+    return tuple(g for g in (tuple(n for n in lanes if n != "ref"), ("ref",)) if g)
+
+
+def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool = True):
+    """``_interval`` rearranged for XLA's CPU loops (same operations per step).
+
+    - The governors (open loop, reference, closed loop) are independent within a step (each
+      reads only its own state and the previous step's frequency); with ``stacked`` they run
+      as one governor on vectors of their number (delay buffers [L, G]): fewer, wider
+      operations. Under vmap over settings (batch.py) ``stacked=False`` keeps each governor
+      apart: the reference governor does not depend on the settings and stays unbatched, and
+      the others are vectors over the batch (stacking them would make a minor axis of 2).
+    - Inside the interval the delay buffers are rings updated in place
+      (``governor.governor_step_ring``); they are oldest-first again at the interval's end,
+      so the state between intervals is the one of ``_interval``.
+
+    ``_interval`` (the plain arrangement) still serves trace recording; the tests check that
+    both give the same indicators, in exact and in smooth mode.
+    """
+    s, f1, valid, value = _interval_start(cfg, s, xs)
+    gc = gr.coefficients(cfg.grid, cfg.step.dt)
+    n = cfg.n_sub
+    ln = cfg.step.buffer_len
+    ring = cfg.step.delay_n >= 1
+    groups = _lane_groups(cfg, stacked)
+    ref_p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in GovernorParams()])
+    state = {"open": s.open, "ref": s.loop.ref if cfg.closed_loop else None,
+             "gov": s.loop.gov if cfg.closed_loop else None}
+    par = {"open": (ri.p, ri.c), "ref": (ref_p, ri.ref_c), "gov": (ri.p, ri.c)}
+    gs = tuple(_stack([state[n] for n in grp]) for grp in groups)
+    pcs = tuple((_stack([par[n][0] for n in grp]), _stack([par[n][1] for n in grp]))
+                for grp in groups)
+    taps0 = tuple(gv.ring_taps(g.buf, 0, cfg.step) for g in gs) if ring else None
+    loop = s.loop
+    carry0 = (gs, taps0, s.mov) + ((loop.q_ref, loop.w_f, loop.q, loop.df)
+                                   if cfg.closed_loop else (None,) * 4)
+
+    def step(carry, jj, sample):
+        gs, taps, mov, q_ref, w_f, q, df = carry
+        pos = jj % ln
+        fm = value(jj)
+        err = {"open": -fm, "ref": -fm, "gov": -df if cfg.closed_loop else None}
+        y, new_gs, new_taps = {}, [], []
+        for k, grp in enumerate(groups):
+            p, c = pcs[k]
+            sc, temp = (cfg.ref_step, 0.0) if grp == ("ref",) else (cfg.step, ri.temperature)
+            e = jnp.stack([err[n] for n in grp], axis=-1)
+            if ring:
+                g, yk, tk = gv.governor_step_ring(p, c, gs[k], e, sc, pos, taps[k], temp)
+                new_taps.append(tk)
+            else:
+                g, yk = gv.governor_step(p, c, gs[k], e, sc, temp)
+            new_gs.append(g)
+            y.update({n: yk[..., i] for i, n in enumerate(grp)})
+        if cfg.open_loop and sample:
+            mov = cfg.indicators.step(mov, y["open"], valid, ri.temperature)
+        if cfg.closed_loop:
+            q_ref, w_f, dpl = grid_inverse_step(q_ref, w_f, y["ref"], fm, value(jj + 1), cfg.grid,
+                                                gc)
+            q, df = plant_grid_step(q, df, y["gov"], dpl, cfg.grid, gc)
+        return tuple(new_gs), tuple(new_taps) if ring else None, mov, q_ref, w_f, q, df
+
+    def block(carry, b):
+        # m_out steps; the first is an output sample, the others an inner loop
+        base = b * cfg.m_out
+        carry = step(carry, base, True)
+        if cfg.m_out > 1:
+            carry = jax.lax.fori_loop(1, cfg.m_out, lambda j, cr: step(cr, base + j, False),
+                                      carry, unroll=UNROLL)
+        return carry, None
+
+    carry, _ = jax.lax.scan(block, carry0, jnp.arange(cfg.n_out))
+    gs, _, mov, q_ref, w_f, q, df = carry
+    for k, grp in enumerate(groups):
+        g = gs[k]._replace(buf=gv.ring_to_ordered(gs[k].buf, n, cfg.step)) if ring else gs[k]
+        state.update(zip(grp, _unstack(g, len(grp))))
+    if cfg.closed_loop:
+        loop = ClosedLoop(state["ref"], q_ref, w_f, state["gov"], q, df)
+    return s._replace(f_prev=f1, open=state["open"], mov=mov, loop=loop), None
+
+
+def _body(cfg: SimConfig, stacked: bool = True):
+    if cfg.fast and not cfg.record:
+        return partial(_interval_fast, stacked=stacked)
+    return _interval
+
+
+def run_chunk(ri: RunInputs, cfg: SimConfig, s: SimState, xs, checkpoint_intervals: bool = False):
+    """Scan over one chunk of input intervals; xs = (next values [n], valid mask [n]).
+
+    ``checkpoint_intervals``: rematerialise each interval in reverse mode, so that the chunk's
+    scan stores one carry per interval instead of every step's residuals.
+    """
+    body = partial(_body(cfg), ri, cfg)
+    if checkpoint_intervals:
+        body = jax.checkpoint(body)
+    return jax.lax.scan(body, s, xs)[0]
+
+
+def run_chunk_batched(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
+    """``run_chunk`` arranged to be vmapped over settings (each governor apart, so that the
+    reference governor stays unbatched; see ``_interval_fast``). Same results."""
+    return jax.lax.scan(partial(_body(cfg, False), ri, cfg), s, xs)[0]
+
+
+@partial(jax.jit, static_argnames=("cfg",))
+def record_chunk(ri, s, xs, cfg):
+    s, outs = jax.lax.scan(partial(_interval, ri, cfg), s, xs)
+    return s, jax.tree_util.tree_map(lambda a: a.reshape(-1), outs)
+
+
+@partial(jax.jit, static_argnames=("cfg",))
+def run_chunk_jit(ri, s, xs, cfg):
+    return run_chunk(ri, cfg, s, xs)
+
+
+def finalize(cfg: SimConfig, s: SimState) -> SimState:
+    """The state at the record's end: the movement indicators close the movement in progress."""
+    if cfg.open_loop:
+        s = s._replace(mov=cfg.indicators.finish(s.mov))
+    return s
+
+
+def chunk_record(df: np.ndarray, chunk_intervals: int):
+    """The record's intervals as (next value, valid), in chunks of ``chunk_intervals`` (at most
+    the record's length), the last one padded: arrays [n_chunks, chunk]."""
+    chunk = max(1, min(chunk_intervals, df.size - 1))
+    nxt = np.asarray(df[1:], np.float64)
+    n = nxt.size
+    n_chunks = max(1, -(-n // chunk))
+    pad = n_chunks * chunk - n
+    valid = np.ones(n, bool)
+    if pad:
+        nxt = np.concatenate([nxt, np.full(pad, nxt[-1] if n else df[0])])
+        valid = np.concatenate([valid, np.zeros(pad, bool)])
+    return nxt.reshape(n_chunks, chunk), valid.reshape(n_chunks, chunk)

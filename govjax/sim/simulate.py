@@ -1,0 +1,197 @@
+"""The drivers of the scan (``govjax.sim.engine``): ``simulate`` (one setting, a whole record,
+its indicators), ``trace`` (time series over a window), ``simulate_traced`` (the whole run as
+one traceable function: jit, grad, jvp, vmap), and ``validate_inputs``, the one check of a
+driver's inputs that every driver (batch, time-parallel, segments, sensitivities) goes through.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from functools import partial
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..model.governor import GovernorParams, Mechanics, validate_settings
+from ..model.grid import GridParams
+from ..model.numerics import Numerics
+from . import indicators as mt
+from .engine import (F0, SimConfig, SimState, chunk_record, finalize, initial_state, make_config,
+                     record_chunk, run_chunk, run_chunk_jit, run_inputs)
+
+
+def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: float) -> np.ndarray:
+    """Check a driver's inputs; returns ``df`` as a float64 array.
+
+    ``df``: a finite 1-D record of deviations [pu] with at least two samples; ``params``: one
+    setting, or a batch (``GovernorParams`` of 1-D arrays, checked one by one); ``mech``: the
+    actuator; ``interval_s`` > 0 [s]. Raises ValueError naming the problem.
+    """
+    if np.ndim(params.kp) == 0:
+        validate_settings(params, mech)
+    else:
+        for i in range(np.shape(params.kp)[0]):
+            try:
+                validate_settings(GovernorParams(*[c[i] for c in params]), mech if i == 0 else None)
+            except ValueError as e:
+                raise ValueError(f"setting {i}: {e}") from None
+    if not (math.isfinite(interval_s) and interval_s > 0):
+        raise ValueError(f"interval_s = {interval_s} must be > 0 s (the record's sampling interval)")
+    df = np.asarray(df, np.float64)
+    if df.ndim != 1 or df.size < 2:
+        raise ValueError("the frequency record needs at least two samples")
+    if not np.all(np.isfinite(df)):
+        bad = int(np.flatnonzero(~np.isfinite(df))[0])
+        raise ValueError(f"the frequency record has NaN/inf (first at sample {bad}); fill or "
+                         "interpolate gaps when loading (govjax.data.load_frequency)")
+    if np.max(np.abs(df)) > 0.02:
+        raise ValueError("df must be a deviation in pu ((f - 50) / 50); got values up to "
+                         f"{np.max(np.abs(df)):.3g} pu ({np.max(np.abs(df)) * 50:.3g} Hz): "
+                         "did you pass Hz?")
+    return df
+
+
+class SimResult(NamedTuple):
+    """Indicators of one run (floats; arrays with a leading axis for a batch of settings)."""
+
+    distance_pu: Any
+    movements: Any
+    raw_distance_pu: Any
+    freq_mean_offset_hz: Any
+    freq_std_hz: Any
+    measured_mean_offset_hz: Any
+    measured_std_hz: Any
+    duration_s: float
+
+
+def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
+    """The indicators of a finished state (``engine.finalize``, or merged chunks)."""
+    nan = jnp.nan
+    dist, amount, raw = cfg.indicators.summary(s.mov) if cfg.open_loop else (nan, nan, nan)
+    if cfg.closed_loop:
+        mean, std = mt.mean_std(s.freq)
+        off = -mean
+    else:
+        off = std = nan
+    mmean, mstd = mt.mean_std(s.meas)
+    return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s)
+
+
+def _prepare(df, interval_s, numerics, params=GovernorParams(), mech=Mechanics()):
+    """``validate_inputs``, then the record as chunks of input intervals (``chunk_record``)."""
+    df = validate_inputs(df, params, mech, interval_s)
+    return df, chunk_record(df, numerics.chunk_intervals)
+
+
+def _advance(ri, cfg, s, nxt, valid, progress=False, desc="simulating"):
+    it = range(nxt.shape[0])
+    if progress and nxt.shape[0] > 1:
+        from tqdm.auto import tqdm
+
+        it = tqdm(it, desc=desc, unit="chunk", leave=False)
+    for i in it:
+        s = run_chunk_jit(ri, s, (jnp.asarray(nxt[i]), jnp.asarray(valid[i])), cfg)
+    return s
+
+
+def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
+             numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
+             grid: GridParams = GridParams(), mode: str = "exact", temperature: float = 0.0,
+             open_loop: bool = True, closed_loop: bool = True,
+             progress: bool = False) -> SimResult:
+    """Simulate one setting over a record of frequency deviations ``df`` [pu], every ``interval_s``.
+
+    Returns the movement indicators of the open-loop governor and the statistics of the
+    closed-loop frequency (both accumulated inside the scan).
+
+    >>> import numpy as np, govjax
+    >>> t = np.arange(601.0)
+    >>> df = 0.00035 * np.sin(2 * np.pi * t / 60)
+    >>> r = govjax.simulate(df)
+    >>> round(float(r.distance_pu), 3) > 0
+    True
+    """
+    df, (nxt, valid) = _prepare(df, interval_s, numerics, params, mech)
+    cfg = make_config(interval_s, numerics, mech, grid, mode, open_loop, closed_loop)
+    ri = run_inputs(params, cfg, temperature)
+    s = _advance(ri, cfg, initial_state(cfg, df[0]), nxt, valid, progress)
+    s = finalize(cfg, s)
+    return jax.tree_util.tree_map(
+        lambda v: float(v) if isinstance(v, jax.Array) else v,
+        summarize(cfg, s, (df.size - 1) * interval_s))
+
+
+def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0,
+          duration_s: float = 3600.0, interval_s: float = 1.0, numerics: Numerics = Numerics(),
+          mech: Mechanics = Mechanics(), grid: GridParams = GridParams(), mode: str = "exact",
+          temperature: float = 0.0) -> dict:
+    """Time series at the output step over a window (e.g. an hour, paper Figures 4 and 8).
+
+    The record is simulated from its start (so the window starts from the true state); only
+    the window's samples are stored. Returns numpy arrays: ``t_s`` (from the record's start),
+    ``f_meas_hz``, ``y_open`` (GVO driven by the measured frequency), ``y_ref`` (defaults),
+    ``y_cl`` and ``f_cl_hz`` (closed loop) and ``dpl`` (load disturbance, pu).
+    """
+    df = validate_inputs(df, params, mech, interval_s)
+    i0 = int(round(start_s / interval_s))
+    n_win = int(round(duration_s / interval_s))
+    if i0 < 0 or n_win < 1 or i0 + n_win >= df.size:
+        raise ValueError(f"window {start_s} s + {duration_s} s is outside the record "
+                         f"(0 to {(df.size - 1) * interval_s} s)")
+    cfg = make_config(interval_s, numerics, mech, grid, mode, True, True)
+    ri = run_inputs(params, cfg, temperature)
+    s = initial_state(cfg, df[0])
+    if i0 > 0:
+        _, (nxt, valid) = _prepare(df[: i0 + 1], interval_s, numerics)
+        s = _advance(ri, cfg, s, nxt, valid)
+    rcfg = replace(cfg, record=True)
+    xs = (jnp.asarray(df[i0 + 1: i0 + n_win + 1]), jnp.ones(n_win, bool))
+    _, out = record_chunk(ri, s, xs, rcfg)
+    out = {k: np.asarray(v) for k, v in out.items()}
+    n = out["df_meas"].size
+    res = dict(t_s=(i0 + np.arange(n) / cfg.n_out) * interval_s,
+               f_meas_hz=F0 * (1 + out["df_meas"]), y_open=out["y_open"], y_ref=out["y_ref"],
+               y_cl=out["y_cl"], f_cl_hz=F0 * (1 + out["df_cl"]), dpl=out["dpl"])
+    return res
+
+
+def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0, *,
+                    chunk_intervals: int = 3600, checkpoint: bool = False) -> SimResult:
+    """Whole-run simulation as one traceable function (jit, grad, jvp, vmap over params).
+
+    The record is reshaped to [n_chunks, chunk] and scanned chunk by chunk; with
+    ``checkpoint=True`` each chunk is rematerialised in reverse mode, so memory grows with
+    n_chunks + chunk instead of their product (choose chunk ~ sqrt(n) for sqrt growth).
+    """
+    df = jnp.asarray(df, jnp.float64)
+    n = df.shape[0] - 1
+    chunk = max(1, min(chunk_intervals, n))
+    n_chunks = -(-n // chunk)
+    pad = n_chunks * chunk - n
+    nxt = jnp.concatenate([df[1:], jnp.full((pad,), df[-1])]).reshape(n_chunks, chunk)
+    valid = jnp.concatenate([jnp.ones(n, bool), jnp.zeros(pad, bool)]).reshape(n_chunks, chunk)
+    ri = run_inputs(params, cfg, temperature)
+
+    body = partial(run_chunk, ri, cfg, checkpoint_intervals=checkpoint)
+    if checkpoint:
+        # two levels: chunk carries in the outer scan, interval carries inside a chunk. Each
+        # loop's state stays small (XLA's CPU backend runs large-state while loops on a much
+        # slower path), at the price of one more forward recomputation.
+        body = jax.checkpoint(body)
+
+    def outer(s, xs):
+        return body(s, xs), None
+
+    s, _ = jax.lax.scan(outer, initial_state(cfg, df[0]), (nxt, valid))
+    s = finalize(cfg, s)
+    return summarize(cfg, s, n * cfg.n_sub * cfg.step.dt)
+
+
+def result_dict(r: SimResult) -> dict:
+    return dict(distance_pu=r.distance_pu, movements=r.movements,
+                raw_distance_pu=r.raw_distance_pu, freq_mean_offset_hz=r.freq_mean_offset_hz,
+                freq_std_hz=r.freq_std_hz, measured_mean_offset_hz=r.measured_mean_offset_hz,
+                measured_std_hz=r.measured_std_hz, duration_s=r.duration_s)
