@@ -95,6 +95,8 @@ def _ratio(a: float, b: float, what: str) -> int:
 def make_config(interval_s: float, numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
                 grid: GridParams = GridParams(), mode: str = "exact", open_loop: bool = True,
                 closed_loop: bool = True) -> SimConfig:
+    """The static configuration of a scan over a record sampled every ``interval_s`` [s];
+    raises ValueError for numerics that do not fit together."""
     if numerics.input_interp not in INTERPS:
         raise ValueError(f"input_interp must be one of {INTERPS} in the scan "
                          f"(change-point is applied when loading), got {numerics.input_interp!r}")
@@ -264,6 +266,9 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
     - Inside the interval the delay buffers are rings updated in place
       (``governor.governor_step_ring``); they are oldest-first again at the interval's end,
       so the state between intervals is the one of ``_interval``.
+    - The plant, grid and grid inverse are ``model.loop``'s ``plant_grid_step`` and
+      ``grid_inverse_step``, as in ``_substep``; its ``closed_loop_step`` is not used here,
+      because the governor under study runs inside the stacked governor call.
 
     ``_interval`` (the plain arrangement) still serves trace recording; the tests check that
     both give the same indicators, in exact and in smooth mode.
