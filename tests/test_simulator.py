@@ -121,3 +121,34 @@ def test_bad_mechanics_and_input_are_refused(hour):
     x[10] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         simulate(x)
+
+
+def _drivers():
+    from govjax.sim.batch import simulate_batch
+    from govjax.sim.parallel import simulate_time_parallel
+    from govjax.sim.segments import simulate_dfs
+    from govjax.sim.sensitivity import gradients
+
+    return dict(
+        simulate=lambda df, **k: simulate(df, **k),
+        trace=lambda df, **k: trace(df, duration_s=10.0, **k),
+        batch=lambda df, **k: simulate_batch(df, [GovernorParams()], **k),
+        parallel=lambda df, **k: simulate_time_parallel(df, n_chunks=2, **k),
+        segments=lambda df, **k: simulate_dfs([df], min_segment_s=0.0, **k),
+        gradients=lambda df, **k: gradients(df, **k))
+
+
+@pytest.mark.parametrize("driver", sorted(_drivers()))
+def test_every_driver_checks_its_inputs_alike(hour, driver):
+    run = _drivers()[driver]
+    x = hour[:100].copy()
+    x[10] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        run(x)
+    if driver != "segments":    # a one-sample segment is skipped there, and listed
+        with pytest.raises(ValueError, match="at least two samples"):
+            run(hour[:1])
+    with pytest.raises(ValueError, match="interval_s"):
+        run(hour[:100], interval_s=0.0)
+    with pytest.raises(ValueError, match="Hz"):
+        run(50 + hour[:100])

@@ -76,8 +76,8 @@ class SimConfig:
     closed_loop: bool
     record: bool = False
     fast: bool = True
-    """Exact mode: run the rearranged loop ``_interval_fast`` (False: the plain ``_interval``,
-    same results; kept for comparisons). Part of the jit cache key, being static."""
+    """Run the rearranged loop ``_interval_fast`` (False: the plain ``_interval``, same
+    results; kept for comparisons). Part of the jit cache key, being static."""
 
     @property
     def n_out(self) -> int:
