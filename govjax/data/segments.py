@@ -89,7 +89,7 @@ class SegmentedRecord:
         raise DataError(
             f"this record has {len(self.segments)} segments separated by gaps longer than the "
             f"reader's limit (see .report['gaps']); {what} of one array would bridge them "
-            "silently: use govjax.segments.simulate_segments(record, ...) or iterate over "
+            "silently: use govjax.sim.segments.simulate_segments(record, ...) or iterate over "
             "record.segments (or read with a larger max_gap_s / long_gaps='interpolate')")
 
     @property

@@ -14,8 +14,8 @@ both modes, so switching a filter off never leaves a smoothing error behind.
 Examples
 --------
 >>> import govjax  # enables float64
->>> from govjax.filters import dead_zone, play
->>> float(dead_zone(0.0003, 0.0001))
+>>> from govjax.model.filters import dead_zone, play
+>>> round(float(dead_zone(0.0003, 0.0001)), 12)
 0.0002
 >>> float(play(0.0, 0.001, 0.0002))       # previous output 0, input 0.001, band 0.0002
 0.0009

@@ -18,7 +18,7 @@ batch of settings at once:
   hosts' devices (see docs/scaling.md).
 
 >>> import numpy as np, govjax
->>> from govjax.batch import simulate_batch
+>>> from govjax.sim.batch import simulate_batch
 >>> df = 0.0003 * np.sin(2 * np.pi * np.arange(601.0) / 60)
 >>> r = simulate_batch(df, [govjax.GovernorParams(kp=k) for k in (1.0, 2.0, 4.0)])
 >>> r.distance_pu.shape

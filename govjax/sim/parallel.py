@@ -22,7 +22,7 @@ stitched result is depends on the warm-up: the error falls about e-fold per minu
 ``benchmarks/bench_scan.py`` measures it on measured data (table in benchmarks/results).
 
 >>> import numpy as np, govjax
->>> from govjax.parallel import simulate_time_parallel
+>>> from govjax.sim.parallel import simulate_time_parallel
 >>> df = 0.0003 * np.sin(2 * np.pi * np.arange(3601.0) / 60)
 >>> r = simulate_time_parallel(df, n_chunks=4, warmup_s=900)
 >>> bool(abs(r.distance_pu / govjax.simulate(df).distance_pu - 1) < 1e-6)

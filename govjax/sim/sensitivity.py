@@ -17,7 +17,7 @@ Both give the same numbers (to ~1e-12 relative); the compiled function is cached
 call with new parameter values does not recompile.
 
 >>> import numpy as np, govjax
->>> from govjax.sensitivity import gradients
+>>> from govjax.sim.sensitivity import gradients
 >>> df = 0.0003 * np.sin(2 * np.pi * np.arange(601.0) / 60)
 >>> g = gradients(df, temperature=1e-6)
 >>> g["grad"]["distance_pu"]["kp"] > 0
@@ -91,7 +91,7 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
 
     Returns ``{"values": {output: v}, "grad": {output: {param: d}}, "units": {...},
     "method": ..., "temperature": ...}``. Outputs are any of ``distance_pu``, ``freq_std_hz``,
-    ``movements`` (the smooth count; see ``metrics.smooth_movement_step``); a closed loop is
+    ``movements`` (the smooth count; see ``indicators.smooth_movement_step``); a closed loop is
     only simulated when ``freq_std_hz`` is asked for.
 
     ``weights`` ({output: w}) asks instead for the gradient of one scalar, sum w * output (an
