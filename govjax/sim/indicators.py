@@ -19,7 +19,9 @@ picks one once; every driver then uses its methods:
 - ``merge(states)``: one finished state from consecutive chunks' states (chunk axis first);
 - ``summary(state)``: (distance [pu], amount, raw distance [pu]).
 
-The frequency statistics (``Moments``) are the same in every mode.
+The frequency statistics (``Moments``: count, sum, sum of squares) are the same in every mode.
+Chunks of one run add their ``Moments`` (``moments_total``); separately simulated records, whose
+sums are gone, merge their count, mean and std (``merge_mean_std``).
 """
 
 from __future__ import annotations
