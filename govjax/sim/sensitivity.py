@@ -17,7 +17,7 @@ Both give the same numbers (to ~1e-12 relative); the compiled function is cached
 call with new parameter values does not recompile.
 
 >>> import numpy as np, govjax
->>> from govjax.sensitivity import gradients
+>>> from govjax.sim.sensitivity import gradients
 >>> df = 0.0003 * np.sin(2 * np.pi * np.arange(601.0) / 60)
 >>> g = gradients(df, temperature=1e-6)
 >>> g["grad"]["distance_pu"]["kp"] > 0
@@ -34,9 +34,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model.governor import GovernorParams, Mechanics, validate_settings
+from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
-from ..sim.scan import Numerics, make_config, simulate_traced
+from ..model.numerics import Numerics
+from .engine import make_config
+from .simulate import simulate_traced, validate_inputs
 
 WRT = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone")
 OUTPUTS = ("distance_pu", "freq_std_hz", "movements")
@@ -89,7 +91,7 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
 
     Returns ``{"values": {output: v}, "grad": {output: {param: d}}, "units": {...},
     "method": ..., "temperature": ...}``. Outputs are any of ``distance_pu``, ``freq_std_hz``,
-    ``movements`` (the smooth count; see ``metrics.smooth_movement_step``); a closed loop is
+    ``movements`` (the smooth count; see ``indicators.smooth_movement_step``); a closed loop is
     only simulated when ``freq_std_hz`` is asked for.
 
     ``weights`` ({output: w}) asks instead for the gradient of one scalar, sum w * output (an
@@ -109,10 +111,7 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
         raise ValueError("gradients need mode='smooth' (exact mode is not differentiable)")
     if not (temperature > 0 and math.isfinite(temperature)):
         raise ValueError(f"temperature = {temperature} must be > 0 pu in smooth mode (e.g. 1e-6)")
-    validate_settings(params, mech)
-    df = np.asarray(df, np.float64)
-    if df.ndim != 1 or df.size < 2 or not np.all(np.isfinite(df)):
-        raise ValueError("df must be a finite 1-D record of at least two samples [pu]")
+    df = validate_inputs(df, params, mech, interval_s)
     need_open = any(o in ("distance_pu", "movements") for o in outputs)
     need_closed = "freq_std_hz" in outputs
     cfg = make_config(interval_s, numerics, mech, grid, mode, need_open, need_closed)
