@@ -1,0 +1,154 @@
+"""Constraints of the tuner besides the parameter box: stability, response time, FCR.
+
+Each constraint is a function g <= 0 in relative units (``constraint_values``, differentiable,
+used by the optimiser) and a plain reported check (``check_constraints``); docs/model.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ...model.governor import GovernorParams, Mechanics
+from ...model.grid import GridParams
+from ...model.linear import linear_stability, response_time, spectral_radii
+from .. import fcr as fcr_mod
+
+MIN_DECAY_RATE = 1e-3
+"""Stability margin used in optimisation: the slowest linear mode must decay at >= 1e-3 1/s
+(time constant <= 1000 s); the reported ``stable`` flag is spectral radius < 1."""
+
+
+def stability_constraint(a_closed, da_closed, a_gov, da_gov, dt: float):
+    """Stability constraint g (<= 0: the slowest mode decays at >= ``MIN_DECAY_RATE``) and dg/du
+    from the step matrices and their derivatives [n, n, P] (numpy, one member).
+
+    The dominant eigenvalue's derivative is (V^-1 dA V)_kk (V the eigenvectors), which avoids
+    differentiating an eigen-decomposition inside jit (slow to compile and to run on CPU)."""
+    best = None
+    for a, da in ((a_closed, da_closed), (a_gov, da_gov)):
+        lam, v = np.linalg.eig(a)
+        k = int(np.argmax(np.abs(lam)))
+        rho = float(np.abs(lam[k]))
+        if best is None or rho > best[0]:
+            vinv = np.linalg.inv(v)
+            dlam = np.einsum("i,ijp,j->p", vinv[k], da, v[:, k])
+            drho = np.real(np.conj(lam[k]) * dlam) / max(rho, 1e-300)
+            best = (rho, drho)
+    rho, drho = best
+    rate = -math.log(max(rho, 1e-300)) / dt
+    drate = -drho / (max(rho, 1e-300) * dt)
+    return (MIN_DECAY_RATE - rate) / MIN_DECAY_RATE * 0.1, -drate / MIN_DECAY_RATE * 0.1
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """Constraints besides the parameter box (and the objective bound of the problem)."""
+
+    max_response_time: Optional[float] = None
+    """T_r of eq. (17) at most this [s]; None: no bound."""
+    fcr: Optional[str] = None
+    """FCR product the settings must pass (``fcr-n``, ``fcr-d-up``, ``fcr-d-down``) or None."""
+    stability_dt: float = 0.01
+    """Integration step of the linearisation for the stability check [s]."""
+    fcr_temperature: float = 0.01
+    """Smooth minimum over frequency of the FCR margins during optimisation."""
+    fcr_margin: float = 0.01
+    """Target margin of the linear FCR checks during optimisation (>= 0 passes)."""
+    confirm_fcr: bool = True
+    """Confirm FCR compliance of every result by the simulated tests (``fcr.assess``)."""
+
+    def as_dict(self) -> dict:
+        return dict(max_response_time_s=self.max_response_time, fcr=self.fcr,
+                    stability=f"spectral radius < 1 of the one-step Jacobian at dt "
+                              f"{self.stability_dt} s (backlash and dead zones at zero width)")
+
+    def validate(self):
+        if self.max_response_time is not None and not self.max_response_time > 0:
+            raise ValueError(f"max response time {self.max_response_time} must be > 0 s")
+        if self.fcr is not None:
+            fcr_mod.product(self.fcr)
+
+
+def constraint_values(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
+                      grid: GridParams = GridParams(), smooth: bool = True,
+                      stability: bool = True) -> dict:
+    """Constraint functions g (jnp), each <= 0 when satisfied, in comparable (relative) units.
+
+    ``stability=False`` leaves the stability constraint out (the optimiser computes it and its
+    gradient outside jit, ``stability_constraint``)."""
+    out = {}
+    if stability:
+        rc, rg = spectral_radii(p, cons.stability_dt, mech, grid)
+        rate = -jnp.log(jnp.maximum(rc, rg)) / cons.stability_dt
+        out["stability"] = (MIN_DECAY_RATE - rate) / MIN_DECAY_RATE * 0.1
+    if cons.max_response_time is not None:
+        out["response_time"] = response_time(p.kp, p.ki, p.bp) / cons.max_response_time - 1.0
+    if cons.fcr is not None:
+        m = fcr_mod.fcr_margins(p, cons.fcr, mech=mech,
+                                temperature=cons.fcr_temperature if smooth else None)
+        out["fcr_stability"] = cons.fcr_margin - m.stability
+        if m.performance is not None:
+            out["fcr_performance"] = cons.fcr_margin - m.performance
+        if cons.fcr == "fcr-n":
+            out["fcr_activation"] = static_activation_loss(p) / (0.9 * REQ1_SLACK) - 1.0
+    return out
+
+
+REQ1_SLACK = 0.05
+"""FCR-N Req. 1: the stationary activation at 49.9 Hz may fall 5 % short of the theoretical."""
+
+
+def static_activation_loss(p: GovernorParams):
+    """Fraction of the theoretical stationary FCR-N activation at 49.9 Hz lost to the dead zones
+    in Req. 1's step sequence: the dead zone takes its half width off the 0.1 Hz step, and the
+    floating dead zone, left at the top of its band by the 49.95 Hz pre-step, its whole band
+    (the PI with droop is exact in steady state). Req. 1 allows 5 %."""
+    step = 0.1 / 50.0
+    return (p.dead_zone + p.floating_dead_zone) / step
+
+
+def _fcr_margins(p, prod, mech):
+    return fcr_mod.fcr_margins(p, prod, mech=mech)
+
+
+_fcr_margins_jit = jax.jit(_fcr_margins, static_argnames=("prod", "mech"))
+
+
+def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
+                      grid: GridParams = GridParams(), simulated_fcr: Optional[bool] = None) -> dict:
+    """Every constraint of one setting, as reported (plain values; no smoothing, no margins)."""
+    st = linear_stability(p, cons.stability_dt, mech, grid)
+    tr = float(response_time(p.kp, p.ki, p.bp))
+    res = dict(stability=st, response_time_s=tr,
+               response_time_ok=cons.max_response_time is None or tr <= cons.max_response_time)
+    ok = st["stable"] and res["response_time_ok"]
+    if cons.fcr is not None:
+        m = _fcr_margins_jit(GovernorParams(*[jnp.asarray(float(v)) for v in p]),
+                             prod=cons.fcr, mech=mech)
+        lin = dict(stability_margin=float(m.stability),
+                   performance_margin=None if m.performance is None else float(m.performance))
+        lin_ok = lin["stability_margin"] >= 0 and (m.performance is None
+                                                  or lin["performance_margin"] >= 0)
+        if cons.fcr == "fcr-n":
+            lin["static_activation_margin"] = float(REQ1_SLACK - static_activation_loss(p))
+            lin_ok = lin_ok and lin["static_activation_margin"] >= 0
+        fc = dict(product=cons.fcr, linear=lin, linear_passed=bool(lin_ok))
+        sim = cons.confirm_fcr if simulated_fcr is None else simulated_fcr
+        if sim and st["stable"]:
+            rep = fcr_mod.assess(p, cons.fcr, mech=mech)
+            fc["simulated_passed"] = bool(rep.passed)
+            fc["failed"] = [f"{r.id} {r.name} ({r.basis})" for r in rep.requirements
+                            if not r.passed]
+            fc["passed"] = bool(rep.passed and lin_ok)
+        else:
+            fc["passed"] = bool(lin_ok)
+        res["fcr"] = fc
+        ok = ok and fc["passed"]
+    res["feasible"] = bool(ok)
+    return res

@@ -1,0 +1,92 @@
+"""The proxy the optimiser simulates, and the exact batch the results are judged by.
+
+The proxy: the smooth-mode simulation at a coarser step on windows of the record spread evenly
+over it, all windows and all settings of a batch in one vmapped scan, with forward-mode
+Jacobians (``proxy_batch``). The exact batch: the exact simulator on the whole record, several
+settings at once (``exact_batch``). docs/model.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import partial
+from typing import Optional
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ...model.governor import GovernorParams
+from ...sim.scan import simulate_traced
+
+@dataclass(frozen=True)
+class Proxy:
+    """What the optimiser simulates (see the module docstring)."""
+
+    dt: float = 0.05
+    """Integration step of the proxy [s]."""
+    days: Optional[float] = 3.0
+    """Days of the record simulated per evaluation (windows spread over it); None: all."""
+    window_s: float = 6 * 3600.0
+    """Length of one window [s] (each starts from rest)."""
+    t_start: float = 1e-5
+    t_end: float = 1e-6
+    """Temperature of the smooth relaxations [pu], lowered geometrically over the iterations."""
+
+    def as_dict(self) -> dict:
+        return dict(dt_s=self.dt, days=self.days, window_s=self.window_s,
+                    temperature_pu=[self.t_start, self.t_end], mode="smooth",
+                    differentiation="forward mode (jvp), vmapped over settings and windows")
+
+
+def proxy_windows(n_samples: int, interval_s: float, days: Optional[float],
+                  window_s: float) -> list:
+    """(start, stop) sample indices of the proxy's windows (stop inclusive end + 1)."""
+    n_int = n_samples - 1
+    per = max(1, int(round(window_s / interval_s)))
+    if n_int <= per:
+        return [(0, n_samples)]
+    n_total = n_int // per
+    n_use = n_total if days is None else max(1, min(n_total, int(round(days * 86400.0 / window_s))))
+    starts = np.linspace(0, n_int - per, n_use).round().astype(int) if n_use > 1 else \
+        np.array([(n_int - per) // 2])
+    if n_use == n_total:
+        starts = np.arange(n_total) * per
+    return [(int(s), int(s) + per + 1) for s in starts]
+
+
+def _combine(r):
+    """Windows (leading axis) -> (distance, std, movements) of the union."""
+    mean_i = -r.freq_mean_offset_hz
+    m = jnp.mean(mean_i)
+    ex2 = jnp.mean(r.freq_std_hz ** 2 + mean_i ** 2)
+    std = jnp.sqrt(jnp.maximum(ex2 - m * m, 0.0))
+    return jnp.stack([jnp.sum(r.distance_pu), std, jnp.sum(r.movements)])
+
+
+def _proxy_one(theta, base, windows, temperature, cfg, names, chunk):
+    p = base._replace(**{k: theta[i] for i, k in enumerate(names)})
+    r = jax.vmap(lambda d: simulate_traced(p, d, cfg, temperature, chunk_intervals=chunk))(windows)
+    return _combine(r)
+
+
+@partial(jax.jit, static_argnames=("cfg", "names", "chunk", "with_jac"))
+def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_jac):
+    f = partial(_proxy_one, base=base, windows=windows, temperature=temperature, cfg=cfg,
+                names=names, chunk=chunk)
+    if not with_jac:
+        return jax.vmap(f)(thetas), None
+
+    def vj(theta):
+        basis = jnp.eye(theta.shape[0], dtype=theta.dtype)
+        v, jt = jax.vmap(lambda t: jax.jvp(f, (theta,), (t,)), out_axes=(None, 0))(basis)
+        return v, jt.T
+
+    return jax.vmap(vj)(thetas)
+
+
+@partial(jax.jit, static_argnames=("cfg", "chunk"))
+def exact_batch(p: GovernorParams, df, *, cfg, chunk):
+    r = jax.vmap(lambda q: simulate_traced(q, df, cfg, 0.0, chunk_intervals=chunk))(p)
+    return jnp.stack([r.distance_pu, r.freq_std_hz, r.movements, r.freq_mean_offset_hz,
+                      r.raw_distance_pu], axis=-1)

@@ -1,0 +1,290 @@
+"""``tune``: the best setting under one bound, re-evaluated exactly (docs/model.md).
+
+The optimiser works on the proxy; every candidate is then simulated exactly on the whole record,
+and a round whose exact figures break the bound moves the proxy's target by its measured bias
+and warm-starts again.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ...model import governor as gv
+from ...model.governor import GovernorParams, Mechanics
+from ...model.grid import GridParams
+from ...sim.scan import Numerics
+from .constraints import Constraints, check_constraints
+from .optimiser import OptResult, Spec, optimise
+from .problem import Problem
+from .proxy import Proxy
+from .space import DEFAULT_PARAMS, Space
+
+SETTINGS = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone", "bp")
+"""The reported entries of a setting."""
+
+
+class InfeasibleError(ValueError):
+    """No setting meets the bound; ``best`` holds the best reachable setting and its figures."""
+
+
+def describe(problem: Problem, p: GovernorParams, ex: Optional[dict] = None,
+             simulated_fcr: Optional[bool] = None) -> dict:
+    """One setting as reported: settings, exact figures, relative figures, constraints."""
+    if ex is None:
+        ex = problem.exact([p])[0]
+    ref = problem.reference()
+    cons = check_constraints(p, problem.constraints, problem.mech, problem.grid, simulated_fcr)
+    d = dict(settings={k: float(getattr(p, k)) for k in SETTINGS})
+    d.update(ex)
+    d.update(distance_pct=100 * ex["distance_pu"] / ref["distance_pu"],
+             movements_pct=100 * ex["movements"] / ref["movements"] if ref["movements"] else None,
+             freq_std_pct=100 * ex["freq_std_hz"] / ref["freq_std_hz"],
+             response_time_s=cons["response_time_s"], stable=cons["stability"]["stable"],
+             spectral_radius=cons["stability"]["spectral_radius"], feasible=cons["feasible"],
+             constraints=cons)
+    return d
+
+
+def _bound_rel(problem: Problem, max_freq_std, max_distance):
+    ref = problem.reference()
+    eps_s = eps_w = np.inf
+    if max_freq_std is not None:
+        v = ref["freq_std_hz"] if max_freq_std == "default" else float(max_freq_std)
+        if not v > 0:
+            raise ValueError(f"--max-freq-std {v} must be > 0 Hz")
+        eps_s = v / ref["freq_std_hz"]
+    if max_distance is not None:
+        v = ref["distance_pu"] if max_distance == "default" else float(max_distance)
+        if not v > 0:
+            raise ValueError(f"--max-distance {v} must be > 0 pu (strokes)")
+        eps_w = v / ref["distance_pu"]
+        if problem.amount_weight:
+            raise ValueError("--max-distance bounds the distance; it cannot be combined with "
+                             "--amount-weight")
+    return eps_s, eps_w
+
+
+def _starts(sp: Space, start: GovernorParams, multistart: bool) -> np.ndarray:
+    """Box coordinates of the starts: the given setting and the middle of the box (the front
+    showed a second basin, high Kp with a wide floating dead zone, that a start at the defaults
+    does not reach)."""
+    starts = [sp.u_of_theta(sp.theta_of(start))]
+    if multistart and np.max(np.abs(starts[0] - sp.centre())) > 0.05:
+        starts.append(sp.centre())
+    return np.stack(starts)
+
+
+def _judge_round(problem: Problem, res: OptResult, target: Spec, rnd: int, eps_s, eps_w,
+                 minimise_wear: bool, best, rounds_log: list):
+    """Simulate a round's candidates exactly and log them; returns (best so far as (score,
+    setting, exact figures) or None, the next round's target moved by the proxy's bias)."""
+    sp = problem.space
+    ps_ = [sp.settings(t) for t in res.theta]
+    exs = problem.exact(ps_)
+    pref = problem.proxy_reference()
+    es_new, ew_new = target.eps_s.copy(), target.eps_w.copy()
+    for i, (p, ex) in enumerate(zip(ps_, exs)):
+        w, s_ = problem.relative(ex)
+        pw = float(problem.wear(res.values[i], pref))
+        pstd = float(res.values[i][1] / pref[1])
+        cons = check_constraints(p, problem.constraints, problem.mech, problem.grid,
+                                 simulated_fcr=False)
+        ok_bound = (s_ <= eps_s * (1 + 1e-9)) and (w <= eps_w * (1 + 1e-9))
+        rounds_log.append(dict(round=rnd + 1, start="given" if i == 0 else "box centre",
+                               settings=p._asdict(), wear_rel=w, std_rel=s_,
+                               proxy_wear_rel=pw, proxy_std_rel=pstd,
+                               target_std_rel=float(target.eps_s[i]),
+                               target_wear_rel=float(target.eps_w[i]),
+                               bound_met=bool(ok_bound), constraints_met=cons["feasible"]))
+        score = w if minimise_wear else s_
+        if ok_bound and cons["feasible"] and (best is None or score < best[0]):
+            best = (score, p, ex)
+        # the proxy's bias at this solution, for the next round
+        if np.isfinite(eps_s):
+            es_new[i] = target.eps_s[i] - (s_ - pstd) - (0.002 if s_ > eps_s else 0.0)
+        if np.isfinite(eps_w):
+            ew_new[i] = target.eps_w[i] - (w - pw) - (0.005 if w > eps_w else 0.0)
+    return best, Spec(target.a_w, target.a_s, es_new, ew_new)
+
+
+def _refuse_failed_fcr(problem: Problem, p: GovernorParams, ex: dict, described: dict,
+                       rounds_log: list) -> None:
+    """Raise ``InfeasibleError`` when the best setting fails the simulated FCR tests."""
+    fc = described["constraints"].get("fcr")
+    if fc is None or fc["passed"]:
+        return
+    err = InfeasibleError(
+        f"infeasible: the best setting that passes the linear {fc['product']} checks ("
+        + ", ".join(f"{k}={getattr(p, k):.4g}" for k in problem.space.names)
+        + ") fails the simulated tests: " + "; ".join(fc.get("failed", [])))
+    err.best = dict(settings=p._asdict(), **ex, constraints=described["constraints"])
+    err.rounds = rounds_log
+    raise err
+
+
+def _tuned_result(problem: Problem, ex: dict, described: dict, minimise_wear: bool, eps_s,
+                  eps_w, rounds_log: list, t_begin: float) -> dict:
+    """The result dict of ``tune`` (without the hold-out)."""
+    sp = problem.space
+    ref = problem.reference()
+    return dict(settings={k: described["settings"][k] for k in SETTINGS},
+                distance_pu=ex["distance_pu"], movements=ex["movements"],
+                freq_std_hz=ex["freq_std_hz"], freq_mean_offset_hz=ex["freq_mean_offset_hz"],
+                response_time_s=described["response_time_s"], stable=described["stable"],
+                constraints=described["constraints"],
+                objective="distance_pu" if minimise_wear else "freq_std_hz",
+                bound=dict(freq_std_hz=None if not np.isfinite(eps_s) else
+                           eps_s * ref["freq_std_hz"],
+                           distance_pu=None if not np.isfinite(eps_w) else
+                           eps_w * ref["distance_pu"]),
+                default=dict(settings=GovernorParams()._asdict(), **ref),
+                change_pct=dict(distance=100 * (ex["distance_pu"] / ref["distance_pu"] - 1),
+                                freq_std=100 * (ex["freq_std_hz"] / ref["freq_std_hz"] - 1),
+                                movements=100 * (ex["movements"] / ref["movements"] - 1)
+                                if ref["movements"] else None),
+                params=list(sp.names), bounds=sp.as_dict(), rounds=rounds_log,
+                proxy=problem.proxy_info(), cost=dict(problem.counts),
+                time_s=time.time() - t_begin)
+
+
+def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional[dict] = None,
+         start: GovernorParams = GovernorParams(), max_freq_std=None, max_distance=None,
+         max_response_time: Optional[float] = None, fcr: Optional[str] = None,
+         numerics: Numerics = Numerics(), proxy: Proxy = Proxy(), iterations: int = 40,
+         rounds: int = 3, amount_weight: float = 0.0, holdout=None, mech: Mechanics = Mechanics(),
+         grid: GridParams = GridParams(), progress: bool = False,
+         problem: Optional[Problem] = None, multistart: bool = True) -> dict:
+    """The best setting under one constraint, re-evaluated exactly.
+
+    Exactly one of ``max_freq_std`` [Hz] (minimise the GV distance subject to the closed-loop
+    frequency std at most this) or ``max_distance`` [pu] (minimise the std subject to the distance
+    at most this) must be given; either may be ``"default"``: the default settings' own figure on
+    the same data. ``holdout``: an array of df [pu] on which the tuned and the default settings are
+    also evaluated exactly (never used for tuning). ``multistart``: optimise from the middle of
+    the box as well as from ``start`` (in one batch) and keep the better exact result.
+
+    Returns a dict with ``settings`` (kp, ki, tf, dead_zone, floating_dead_zone, bp) and the exact
+    ``distance_pu``, ``movements``, ``freq_std_hz`` of the tuned setting, the same for the
+    defaults, the constraints' state, the cost and the numerics.
+    """
+    if (max_freq_std is None) == (max_distance is None):
+        raise ValueError("give exactly one of max_freq_std (--max-freq-std HZ) or max_distance "
+                         "(--max-distance PU)")
+    t_begin = time.time()
+    if problem is None:
+        space = Space.make(params, bounds, base=start)
+        problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
+                          constraints=Constraints(max_response_time=max_response_time, fcr=fcr),
+                          proxy=proxy, mech=mech, grid=grid, amount_weight=amount_weight,
+                          progress=progress)
+    problem.space.check_start(start)
+    gv.validate_settings(start, mech)
+    eps_s, eps_w = _bound_rel(problem, max_freq_std, max_distance)
+    minimise_wear = max_freq_std is not None
+    u = _starts(problem.space, start, multistart)
+    target = Spec.make(len(u), a_w=1.0 if minimise_wear else 0.0,
+                       a_s=0.0 if minimise_wear else 1.0, eps_s=eps_s, eps_w=eps_w)
+    rounds_log = []
+    best = None
+    for rnd in range(max(1, rounds)):
+        res = optimise(problem, u, target, iterations=iterations if rnd == 0 else
+                       max(10, iterations // 2), lr=0.1 if rnd == 0 else 0.03,
+                       desc=f"tune round {rnd + 1}")
+        best, target = _judge_round(problem, res, target, rnd, eps_s, eps_w, minimise_wear, best,
+                                    rounds_log)
+        if best is not None:
+            break
+        u = res.u
+    if best is None:
+        _raise_infeasible(problem, start, minimise_wear, eps_s, eps_w, rounds_log)
+    _, p, ex = best
+    described = describe(problem, p, ex)
+    _refuse_failed_fcr(problem, p, ex, described, rounds_log)
+    out = _tuned_result(problem, ex, described, minimise_wear, eps_s, eps_w, rounds_log, t_begin)
+    if holdout is not None:
+        out["holdout"] = evaluate_on(holdout, [GovernorParams(**out["settings"]), GovernorParams()],
+                                     ["tuned", "default"], interval_s=problem.interval_s,
+                                     numerics=problem.numerics, mech=problem.mech,
+                                     grid=problem.grid)
+    return out
+
+
+def evaluate_on(df, settings: Sequence[GovernorParams], labels: Sequence[str], *,
+                interval_s: float = 1.0, numerics: Numerics = Numerics(),
+                mech: Mechanics = Mechanics(), grid: GridParams = GridParams()) -> dict:
+    """Exact figures of several settings on another record (e.g. days held out from tuning)."""
+    pr = Problem(df, interval_s=interval_s, numerics=numerics, mech=mech, grid=grid,
+                 proxy=Proxy(days=0.25))
+    ex = pr.exact(settings)
+    out = {lab: e for lab, e in zip(labels, ex)}
+    if "default" in out:
+        d = out["default"]
+        for lab, e in out.items():
+            e["distance_pct"] = 100 * e["distance_pu"] / d["distance_pu"]
+            e["freq_std_pct"] = 100 * e["freq_std_hz"] / d["freq_std_hz"]
+    out["duration_s"] = (len(df) - 1) * interval_s
+    return out
+
+
+def _infeasible_message(problem: Problem, start, p, ex, cons, minimise_wear, eps_s,
+                        eps_w) -> str:
+    """Why no setting met the bound, with the best reachable value of the bounded quantity."""
+    ref = problem.reference()
+    what = "frequency std" if minimise_wear else "GV distance"
+    if minimise_wear:
+        bound, best, unit = eps_s * ref["freq_std_hz"], ex["freq_std_hz"], "Hz"
+        if not cons["feasible"]:
+            best = None
+    else:
+        bound, best, unit = eps_w * ref["distance_pu"], ex["distance_pu"], "pu"
+    why = []
+    if problem.constraints.fcr:
+        fails = [s for s in (start, p) if not check_constraints(
+            s, problem.constraints, problem.mech, problem.grid, simulated_fcr=False)["feasible"]]
+        if len(fails) == 2:
+            why.append(f"no setting found passes {problem.constraints.fcr} within the bounds")
+    msg = (f"infeasible: no setting within the bounds and constraints has a {what} of at most "
+           f"{bound:.6g} {unit}")
+    if best is not None:
+        msg += f"; the best reachable is about {best:.6g} {unit} at " + ", ".join(
+            f"{k}={getattr(p, k):.4g}" for k in problem.space.names)
+    if why:
+        msg += " (" + "; ".join(why) + ")"
+    return msg
+
+
+def _raise_infeasible(problem: Problem, start, minimise_wear, eps_s, eps_w, rounds_log):
+    """Say why no setting met the bound, and the best reachable value of the bounded quantity."""
+    sp = problem.space
+    spec = Spec.make(2, a_w=1e-3 if minimise_wear else 1.0, a_s=1.0 if minimise_wear else 0.0)
+    u0 = np.stack([sp.u_of_theta(sp.theta_of(start)), sp.centre()])
+    res = optimise(problem, u0, spec, iterations=30, desc="best reachable")
+    cands = [sp.settings(t) for t in res.theta]
+    exs = problem.exact(cands)
+    key = "freq_std_hz" if minimise_wear else "distance_pu"
+    i = int(np.argmin([e[key] for e in exs]))
+    p, ex = cands[i], exs[i]
+    cons = check_constraints(p, problem.constraints, problem.mech, problem.grid,
+                             simulated_fcr=False)
+    err = InfeasibleError(_infeasible_message(problem, start, p, ex, cons, minimise_wear, eps_s,
+                                              eps_w))
+    err.best = dict(settings=p._asdict(), **ex, constraints=cons)
+    err.rounds = rounds_log
+    raise err
+
+
+def split_holdout(rec, days: Optional[float]):
+    """(tuning record, held-out record or None): the last ``days`` days held out."""
+    if days is None:
+        return rec, None
+    if not days > 0:
+        raise ValueError(f"--holdout-days {days} must be > 0")
+    hold = days * 86400.0
+    if hold >= rec.duration_s - 3 * rec.interval_s:
+        raise ValueError(f"--holdout-days {days} leaves no data to tune on (the record is "
+                         f"{rec.duration_s / 86400:.3g} days)")
+    cut = rec.duration_s - hold
+    return rec.slice(None, cut), rec.slice(cut, None)
