@@ -1,4 +1,4 @@
-"""Pareto fronts of GV travel against frequency quality, and the baselines they are judged by.
+"""Pareto fronts of GV travel against frequency quality, and their comparison with baselines.
 
 ``front(problem, n_points)`` traces the trade-off between the GV movement distance (wear) and
 the closed-loop frequency standard deviation by epsilon constraints on the std, all points
@@ -19,12 +19,9 @@ optimised at once (one vmapped batch of the smooth proxy, ``tune.optimise``):
    are dominated by another point found are dropped (and listed), so the front is
    non-dominated among the points found.
 
-Baselines at the same number of full simulations (``tune.Problem.counts``): a random search in
-the box and NSGA-II (pymoo, an experiments-only dependency: ``experiments/requirements.txt``),
-both on the exact simulator over the whole record; settings that fail the cheap linear checks
-(stability, response time, FCR) are rejected before simulating and not counted. They are compared
-by the hypervolume of their non-dominated feasible points in a common region of interest
-(``hypervolumes``).
+The baselines (``govjax.analysis.baselines``: random search, NSGA-II) run at the same number of
+full simulations (``tune.Problem.counts``); the fronts are compared by the hypervolume of their
+non-dominated feasible points in a common region of interest (``hypervolumes``). docs/model.md.
 """
 
 from __future__ import annotations
@@ -32,15 +29,23 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import replace
-from typing import Optional, Sequence
+from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from ..paper import tables as paper
+from ..data import records as data
 from ..model.governor import GovernorParams
+from ..paper import tables as paper
 from ..sim.scan import Numerics
-from .tune import (Constraints, Problem, Proxy, Space, Spec, check_constraints, describe,
-                   optimise, parse_params)
+from ..sim.segments import segments_of
+from . import baselines as base_methods
+from . import fcr
+from .tuning.constraints import Constraints, check_constraints
+from .tuning.optimiser import Spec, optimise
+from .tuning.problem import Problem
+from .tuning.proxy import Proxy
+from .tuning.space import Space, parse_params
+from .tuning.tune import describe
 
 HV_MARGIN = 0.05
 """The hypervolume's reference point lies this fraction of the front's range beyond its worst
@@ -131,21 +136,10 @@ def evaluate_paper(problem: Problem, fcr_product: Optional[str] = None) -> list:
         inside, why = in_space(problem.space, p)
         d.update(label=label, short=short, table=table, in_space=inside, outside_why=why)
         if fcr_product is not None:
-            from ..analysis import fcr
-
             rep = fcr.assess(p, fcr_product, mech=problem.mech)
             d["fcr_passed"] = bool(rep.passed)
         out.append(d)
     return out
-
-
-# ============================================================================ the front
-def _rel_point(problem: Problem, e: dict) -> np.ndarray:
-    ref = problem.reference()
-    w = e["distance_pu"] / ref["distance_pu"]
-    if problem.amount_weight:
-        w += problem.amount_weight * e["movements"] / max(ref["movements"], 1e-300)
-    return np.array([w, e["freq_std_hz"] / ref["freq_std_hz"]])
 
 
 def _arc_grid(rel_front: np.ndarray, n: int) -> np.ndarray:
@@ -189,6 +183,117 @@ def _snap_targets(grid: np.ndarray, targets: Sequence[float], margin: float = 0.
     return g[order], snapped[order]
 
 
+# ============================================================================ the front
+class _Phase1(NamedTuple):
+    """Phase 1 of ``front``: its result and its non-dominated points sorted by std."""
+
+    result: object
+    """The optimiser's result (``OptResult``) of every point."""
+    ok: np.ndarray
+    """Which points carry on (finite and non-dominated on the proxy)."""
+    front: np.ndarray
+    """Their relative (wear, std) on the proxy [k, 2], by rising std."""
+    u: np.ndarray
+    """Their box coordinates [k, P]."""
+    origin: np.ndarray
+    """Which start each came from (0: the given setting, 1: the middle of the box)."""
+
+
+def _std_range(paper_points, std_max_rel):
+    """(in-space feasible paper points, top of the std range, first guess of its bottom)."""
+    inside = [p for p in (paper_points or []) if p["in_space"] and p["feasible"]]
+    if std_max_rel is None:
+        std_max_rel = max([1.2] + [p["freq_std_pct"] / 100 + 0.01 for p in inside])
+    guess_lo = min([0.95] + [p["freq_std_pct"] / 100 - 0.01 for p in inside])
+    return inside, float(std_max_rel), guess_lo
+
+
+def _weights(n: int):
+    """(a_w, a_s): point 0 minimises the std (a 1e-3 weight on the wear breaks ties), the
+    others the wear."""
+    a_w = np.ones(n)
+    a_s = np.zeros(n)
+    a_w[0], a_s[0] = 1e-3, 1.0
+    return a_w, a_s
+
+
+def _phase1(problem: Problem, u_start, eps1, iterations: int, temperatures) -> _Phase1:
+    """Phase 1 from two starts, alternating along the range: the given setting and the middle
+    of the box (high Kp with a wide floating dead zone is a second basin that the defaults'
+    start misses); of the two starts' points, the non-dominated ones carry on."""
+    sp = problem.space
+    n = eps1.size
+    a_w, a_s = _weights(n)
+    u_init = np.tile(u_start, (n, 1))
+    u_init[1::2] = sp.centre()
+    r1 = optimise(problem, u_init, Spec(a_w, a_s, eps1, np.full(n, np.inf)),
+                  iterations=iterations, lr=0.1, lr_end=0.02, temperatures=temperatures,
+                  desc="front, phase 1")
+    pref = problem.proxy_reference()
+    rel1 = np.stack([problem.wear(r1.values, pref), r1.values[:, 1] / pref[1]], axis=1)
+    ok = np.all(np.isfinite(rel1), axis=1)
+    ok[ok] = nondominated(rel1[ok])
+    order = np.argsort(rel1[ok, 1])
+    origin = (np.arange(n) % 2)[ok][order]
+    return _Phase1(r1, ok, rel1[ok][order], r1.u[ok][order], origin)
+
+
+def _warm_starts(ph: _Phase1, grid: np.ndarray, size: int) -> np.ndarray:
+    """Phase 2's starts: u interpolated between the phase-1 points that bracket each new bound
+    (point 0, the std's minimum, carries on from its own phase-1 point)."""
+    f1, u1, origin = ph.front, ph.u, ph.origin
+    u2 = np.empty((grid.size, size))
+    for i, e in enumerate(grid):
+        j = int(np.searchsorted(f1[:, 1], e))
+        if j <= 0:
+            u2[i] = u1[0]
+        elif j >= len(f1):
+            u2[i] = u1[-1]
+        elif origin[j - 1] != origin[j]:
+            # the bracketing points lie in different basins (different starts): a blend of the
+            # two is neither; start from the one with less wear and let the restoration step
+            # bring the std within the new bound
+            u2[i] = u1[j] if f1[j, 0] < f1[j - 1, 0] else u1[j - 1]
+        else:
+            w = (e - f1[j - 1, 1]) / max(f1[j, 1] - f1[j - 1, 1], 1e-12)
+            u2[i] = (1 - w) * u1[j - 1] + w * u1[j]
+    u2[0] = ph.result.u[0] if ph.ok[0] else u1[0]
+    return u2
+
+
+def _exact_points(problem: Problem, theta, eps2, snapped) -> tuple:
+    """(kept, dropped): the points simulated exactly; those that break a constraint or are
+    dominated by another found are dropped, each saying why."""
+    sp = problem.space
+    pts_p = [sp.settings(t) for t in theta]
+    pts_e = problem.exact(pts_p, desc="front points")
+    points = []
+    for i, (p, e) in enumerate(zip(pts_p, pts_e)):
+        d = describe(problem, p, e)
+        d["std_bound_pct"] = None if i == 0 else 100 * float(eps2[i])
+        d["role"] = "min std" if i == 0 else ("std bound at a paper setting's or the default's"
+                                              if snapped[i] else "std bound")
+        points.append(d)
+    rel = np.array([problem.relative(e) for e in pts_e])
+    feas = np.array([p["feasible"] for p in points])
+    nd = np.zeros(len(points), bool)
+    if feas.any():
+        idx = np.flatnonzero(feas)
+        nd[idx[nondominated(rel[idx])]] = True
+    kept, dropped = [], []
+    for p, f, k in zip(points, feas, nd):
+        if f and k:
+            kept.append(p)
+        else:
+            same = any(q is not p and q["settings"] == p["settings"] for q in kept)
+            p["dropped_because"] = "breaks a constraint" if not f else (
+                "the same setting as another point" if same else
+                "dominated by another point found")
+            dropped.append(p)
+    kept.sort(key=lambda p: p["freq_std_hz"])
+    return kept, dropped
+
+
 def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
           std_max_rel: Optional[float] = None, paper_points: Optional[list] = None,
           start: GovernorParams = GovernorParams(), snap_to_paper: bool = True) -> dict:
@@ -209,12 +314,7 @@ def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
     sp.check_start(start)
     counts_before = dict(problem.counts)
     ref = problem.reference()
-    inside = [p for p in (paper_points or []) if p["in_space"] and p["feasible"]]
-    if std_max_rel is None:
-        std_max_rel = max([1.2] + [p["freq_std_pct"] / 100 + 0.01 for p in inside])
-    s_hi = float(std_max_rel)
-    guess_lo = min([0.95] + [p["freq_std_pct"] / 100 - 0.01 for p in inside])
-    u_start = sp.u_of_theta(sp.theta_of(start))
+    inside, s_hi, guess_lo = _std_range(paper_points, std_max_rel)
     it1 = max(1, iterations // 2)
     it2 = max(1, iterations - it1)
     t0, t1 = problem.proxy_spec.t_start, problem.proxy_spec.t_end
@@ -222,76 +322,21 @@ def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
     n = n_points
     eps1 = np.linspace(guess_lo, s_hi, n)
     eps1[0] = np.inf
-    a_w = np.ones(n)
-    a_s = np.zeros(n)
-    a_w[0], a_s[0] = 1e-3, 1.0
-    spec1 = Spec(a_w, a_s, eps1, np.full(n, np.inf))
-    # two starts, alternating along the range: the given setting and the middle of the box (high
-    # Kp with a wide floating dead zone is a second basin that the defaults' start misses)
-    u_init = np.tile(u_start, (n, 1))
-    u_init[1::2] = sp.centre()
-    r1 = optimise(problem, u_init, spec1, iterations=it1, lr=0.1, lr_end=0.02,
-                  temperatures=(t0, t_mid), desc="front, phase 1")
-    pref = problem.proxy_reference()
-    rel1 = np.stack([problem.wear(r1.values, pref), r1.values[:, 1] / pref[1]], axis=1)
-    ok = np.all(np.isfinite(rel1), axis=1)
-    ok[ok] = nondominated(rel1[ok])  # of the two starts' points, the better ones carry on
-    order = np.argsort(rel1[ok, 1])
-    f1, u1 = rel1[ok][order], r1.u[ok][order]
-    origin = (np.arange(n) % 2)[ok][order]  # which start each phase-1 point came from
+    ph = _phase1(problem, sp.u_of_theta(sp.theta_of(start)), eps1, it1, (t0, t_mid))
+    f1 = ph.front
     s_lo = float(f1[0, 1])
     grid = _arc_grid(f1[f1[:, 1] <= s_hi + 1e-9], n) if len(f1) > 1 else eps1
     grid[0], grid[-1] = s_lo, s_hi
     targets = [1.0] + [p["freq_std_pct"] / 100 for p in inside] if snap_to_paper else []
     grid, snapped = _snap_targets(grid, targets)
-    # warm starts: interpolate u between the phase-1 points that bracket each new bound
-    u2 = np.empty((n, sp.size))
-    for i, e in enumerate(grid):
-        j = int(np.searchsorted(f1[:, 1], e))
-        if j <= 0:
-            u2[i] = u1[0]
-        elif j >= len(f1):
-            u2[i] = u1[-1]
-        elif origin[j - 1] != origin[j]:
-            # the bracketing points lie in different basins (different starts): a blend of the
-            # two is neither; start from the one with less wear and let the restoration step
-            # bring the std within the new bound
-            u2[i] = u1[j] if f1[j, 0] < f1[j - 1, 0] else u1[j - 1]
-        else:
-            w = (e - f1[j - 1, 1]) / max(f1[j, 1] - f1[j - 1, 1], 1e-12)
-            u2[i] = (1 - w) * u1[j - 1] + w * u1[j]
-    u2[0] = r1.u[0] if ok[0] else u1[0]
+    u2 = _warm_starts(ph, grid, sp.size)
     eps2 = grid.copy()
     eps2[0] = np.inf
-    spec2 = Spec(a_w, a_s, eps2, np.full(n, np.inf))
-    r2 = optimise(problem, u2, spec2, iterations=it2, lr=0.04, lr_end=0.003,
-                  temperatures=(t_mid, t1), final_values=False, desc="front, phase 2")
-    pts_p = [sp.settings(t) for t in r2.theta]
-    pts_e = problem.exact(pts_p, desc="front points")
-    points = []
-    for i, (p, e) in enumerate(zip(pts_p, pts_e)):
-        d = describe(problem, p, e)
-        d["std_bound_pct"] = None if i == 0 else 100 * float(eps2[i])
-        d["role"] = "min std" if i == 0 else ("std bound at a paper setting's or the default's"
-                                              if snapped[i] else "std bound")
-        points.append(d)
-    rel = np.array([_rel_point(problem, e) for e in pts_e])
-    feas = np.array([p["feasible"] for p in points])
-    nd = np.zeros(len(points), bool)
-    if feas.any():
-        idx = np.flatnonzero(feas)
-        nd[idx[nondominated(rel[idx])]] = True
-    kept, dropped = [], []
-    for p, f, k in zip(points, feas, nd):
-        if f and k:
-            kept.append(p)
-        else:
-            same = any(q is not p and q["settings"] == p["settings"] for q in kept)
-            p["dropped_because"] = "breaks a constraint" if not f else (
-                "the same setting as another point" if same else
-                "dominated by another point found")
-            dropped.append(p)
-    kept.sort(key=lambda p: p["freq_std_hz"])
+    a_w, a_s = _weights(n)
+    r2 = optimise(problem, u2, Spec(a_w, a_s, eps2, np.full(n, np.inf)), iterations=it2,
+                  lr=0.04, lr_end=0.003, temperatures=(t_mid, t1), final_values=False,
+                  desc="front, phase 2")
+    kept, dropped = _exact_points(problem, r2.theta, eps2, snapped)
     cost = {k: problem.counts[k] - counts_before.get(k, 0) for k in problem.counts}
     return dict(points=kept, dropped=dropped, std_range_pct=[100 * s_lo, 100 * s_hi],
                 phase1=dict(iterations=it1, proxy_front_rel=f1.tolist()),
@@ -310,6 +355,28 @@ MATCH_PCT = 2.0
 much below the front's line (linear between the two front points around its std)."""
 
 
+def _against_line(d: dict, x, fr, order) -> list:
+    """A paper point ``x`` (distance, std) inside the front's std range against the front's line
+    there: sets ``front_distance_at_its_std_pu``, ``gap_pct`` and ``matched`` in ``d``; returns
+    the reason it is not dominated."""
+    fd = float(np.interp(x[1], fr[order, 1], fr[order, 0]))
+    j = int(np.searchsorted(fr[order, 1], x[1]))
+    d["front_distance_at_its_std_pu"] = fd
+    d["gap_pct"] = 100 * (x[0] / fd - 1)
+    d["matched"] = bool(d["gap_pct"] >= -MATCH_PCT)
+    a, b = int(order[max(j - 1, 0)]) + 1, int(order[min(j, len(order) - 1)]) + 1
+    if d["matched"] and d["gap_pct"] >= 0:
+        return [f"matched: {d['gap_pct']:.1f} % more distance than the front's line between "
+                f"points {a} and {b} at its std, but between them (no single point has both its "
+                "std and its distance)"]
+    if d["matched"]:
+        return [f"matched: within {abs(d['gap_pct']):.1f} % of the front's line between points "
+                f"{a} and {b} (a front point at its std would dominate it if the front is convex "
+                "there)"]
+    return [f"the front misses it: {abs(d['gap_pct']):.1f} % below the line between points {a} "
+            f"and {b}"]
+
+
 def compare_paper(points: list, paper_pts: list) -> list:
     """For each paper setting: which front points dominate it, or why none does."""
     out = []
@@ -322,25 +389,8 @@ def compare_paper(points: list, paper_pts: list) -> list:
                  dominated_by=dom, dominated=bool(dom))
         if not dom:
             why = []
-            inside = len(fr) and fr[:, 1].min() <= x[1] <= fr[:, 1].max()
-            if inside:
-                fd = float(np.interp(x[1], fr[order, 1], fr[order, 0]))
-                j = int(np.searchsorted(fr[order, 1], x[1]))
-                d["front_distance_at_its_std_pu"] = fd
-                d["gap_pct"] = 100 * (x[0] / fd - 1)
-                d["matched"] = bool(d["gap_pct"] >= -MATCH_PCT)
-                a, b = int(order[max(j - 1, 0)]) + 1, int(order[min(j, len(order) - 1)]) + 1
-                if d["matched"] and d["gap_pct"] >= 0:
-                    why.append(f"matched: {d['gap_pct']:.1f} % more distance than the front's "
-                               f"line between points {a} and {b} at its std, but between them "
-                               "(no single point has both its std and its distance)")
-                elif d["matched"]:
-                    why.append(f"matched: within {abs(d['gap_pct']):.1f} % of the front's line "
-                               f"between points {a} and {b} (a front point at its std would "
-                               "dominate it if the front is convex there)")
-                else:
-                    why.append(f"the front misses it: {abs(d['gap_pct']):.1f} % below the line "
-                               f"between points {a} and {b}")
+            if len(fr) and fr[:, 1].min() <= x[1] <= fr[:, 1].max():
+                why = _against_line(d, x, fr, order)
             else:
                 d["matched"] = False
             if not q["in_space"]:
@@ -356,102 +406,15 @@ def compare_paper(points: list, paper_pts: list) -> list:
     return out
 
 
-# ============================================================================ baselines
-def _cheap_ok(problem: Problem, p: GovernorParams) -> bool:
-    c = check_constraints(p, problem.constraints, problem.mech, problem.grid, simulated_fcr=False)
-    return bool(c["feasible"])
-
-
-def _theta_from_frac(space: Space, frac) -> np.ndarray:
-    frac = np.clip(np.asarray(frac, float), 0.0, 1.0)
-    out = np.empty_like(frac)
-    for i, (l, h, lg) in enumerate(zip(space.lo, space.hi, space.log)):
-        out[..., i] = np.exp(math.log(l) + math.log(h / l) * frac[..., i]) if lg else \
-            l + (h - l) * frac[..., i]
-    return out
-
-
-def random_search(problem: Problem, budget: int, seed: int = 0) -> dict:
-    """``budget`` exact full simulations of settings drawn uniformly in the box (log scale for
-    ki); draws that fail the cheap linear checks are redrawn (not simulated, not counted)."""
-    rng = np.random.default_rng(seed)
-    sp = problem.space
-    settings, rejected = [], 0
-    while len(settings) < budget:
-        p = sp.settings(_theta_from_frac(sp, rng.random(sp.size)), snap=False)
-        if _cheap_ok(problem, p):
-            settings.append(p)
-        else:
-            rejected += 1
-            if rejected > 100 * budget:
-                break
-    before = problem.counts["exact_simulations"]
-    ex = problem.exact(settings, desc="random search")
-    return dict(method="random search", settings=settings, exact=ex, rejected=rejected,
-                simulations=problem.counts["exact_simulations"] - before, seed=seed)
-
-
-def nsga2(problem: Problem, budget: int, seed: int = 0, pop_size: Optional[int] = None) -> dict:
-    """NSGA-II (pymoo) on the exact simulator until ``budget`` full simulations are used.
-
-    Decision variables: the position in the box (0..1, log scale for ki); objectives: relative
-    wear and std; individuals that fail the cheap linear checks get a constraint violation and
-    are not simulated (not counted)."""
-    try:
-        from pymoo.algorithms.moo.nsga2 import NSGA2
-        from pymoo.core.evaluator import Evaluator
-        from pymoo.core.problem import Problem as PymooProblem
-        from pymoo.core.termination import NoTermination
-        from pymoo.problems.static import StaticProblem
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise RuntimeError("NSGA-II needs pymoo (pip install -r experiments/requirements.txt)") \
-            from e
-    sp = problem.space
-    pop_size = pop_size or int(min(40, max(12, budget // 8)))
-    pp = PymooProblem(n_var=sp.size, n_obj=2, n_ieq_constr=1, xl=np.zeros(sp.size),
-                      xu=np.ones(sp.size))
-    alg = NSGA2(pop_size=pop_size)
-    alg.setup(pp, termination=NoTermination(), seed=seed, verbose=False)
-    settings_all, ex_all = [], []
-    before = problem.counts["exact_simulations"]
-    gens = 0
-    while problem.counts["exact_simulations"] - before < budget:
-        pop = alg.ask()
-        X = pop.get("X")
-        ps = [sp.settings(_theta_from_frac(sp, x), snap=False) for x in X]
-        ok = [_cheap_ok(problem, p) for p in ps]
-        left = budget - (problem.counts["exact_simulations"] - before)
-        idx = [i for i, o in enumerate(ok) if o][:left]
-        ex = problem.exact([ps[i] for i in idx], desc=f"NSGA-II generation {gens + 1}")
-        F = np.full((len(X), 2), 1e6)
-        G = np.ones((len(X), 1))
-        for i, e in zip(idx, ex):
-            F[i] = _rel_point(problem, e)
-            G[i] = -1.0
-            settings_all.append(ps[i])
-            ex_all.append(e)
-        simulated = set(idx)
-        for i in range(len(X)):
-            if ok[i] and i not in simulated:  # out of budget: never simulated, never selected
-                G[i] = 1.0
-        static = StaticProblem(pp, F=F, G=G)
-        Evaluator().eval(static, pop)
-        alg.tell(infills=pop)
-        gens += 1
-        if not idx and not any(ok):
-            continue
-    return dict(method="NSGA-II (pymoo)", settings=settings_all, exact=ex_all,
-                simulations=problem.counts["exact_simulations"] - before, generations=gens,
-                pop_size=pop_size, seed=seed)
-
-
-def _front_of(problem: Problem, settings, exact) -> list:
+# ============================================================================ against baselines
+def feasible_front(problem: Problem, settings, exact) -> list:
+    """The non-dominated points among the feasible ones of evaluated settings."""
     feas = [check_constraints(p, problem.constraints, problem.mech, problem.grid,
                               simulated_fcr=False)["feasible"] for p in settings]
     pts = [(p, e) for p, e, f in zip(settings, exact, feas) if f]
     if not pts:
         return []
-    rel = np.array([_rel_point(problem, e) for _, e in pts])
+    rel = np.array([problem.relative(e) for _, e in pts])
     nd = nondominated(rel)
     return [dict(settings=p._asdict(), **e) for (p, e), k in zip(pts, nd) if k]
 
@@ -480,17 +443,34 @@ def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float) -> dict:
 # ============================================================================ plot
 
 
+def _run_baselines(problem: Problem, names: Sequence[str], budget: int, seed: int) -> tuple:
+    """({name: result}, {name: front}) of each baseline at ``budget`` full simulations."""
+    results, fronts = {}, {}
+    for name in names:
+        tb = time.time()
+        if name == "random":
+            b = base_methods.random_search(problem, budget, seed)
+        elif name == "nsga2":
+            b = base_methods.nsga2(problem, budget, seed)
+        else:
+            raise ValueError(f"unknown baseline {name!r}; choose random or nsga2")
+        bf = feasible_front(problem, b["settings"], b["exact"])
+        fronts[name] = bf
+        results[name] = dict(
+            method=b["method"], simulations=b["simulations"], budget=budget, front=bf,
+            all_points=[dict(distance_pu=e["distance_pu"], freq_std_hz=e["freq_std_hz"])
+                        for e in b["exact"]],
+            time_s=time.time() - tb,
+            **{k: b[k] for k in ("rejected", "generations", "pop_size", "seed") if k in b})
+    return results, fronts
 
 
-# ============================================================================ one call
 def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] = None,
            n_points: int = 12, iterations: int = 30, numerics=None, proxy: Proxy = Proxy(),
            constraints: Constraints = Constraints(), baselines: Sequence[str] = (),
            std_max_rel: Optional[float] = None, seed: int = 0, progress: bool = False,
            problem: Optional[Problem] = None, start: GovernorParams = GovernorParams()) -> dict:
     """Front, paper points, comparison and (optionally) baselines in one result dict."""
-    from ..sim.scan import Numerics
-
     t0 = time.time()
     if problem is None:
         problem = Problem(df, interval_s=interval_s, numerics=numerics or Numerics(),
@@ -517,23 +497,8 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
     budget = int(math.ceil(fr["cost"]["full_simulation_equivalents"]))
     fronts = {"gradient": fr["points"]}
     if baselines:
-        res["baselines"] = {}
-        for name in baselines:
-            tb = time.time()
-            if name == "random":
-                b = random_search(problem, budget, seed)
-            elif name == "nsga2":
-                b = nsga2(problem, budget, seed)
-            else:
-                raise ValueError(f"unknown baseline {name!r}; choose random or nsga2")
-            bf = _front_of(problem, b["settings"], b["exact"])
-            fronts[name] = bf
-            res["baselines"][name] = dict(
-                method=b["method"], simulations=b["simulations"], budget=budget, front=bf,
-                all_points=[dict(distance_pu=e["distance_pu"], freq_std_hz=e["freq_std_hz"])
-                            for e in b["exact"]],
-                time_s=time.time() - tb,
-                **{k: b[k] for k in ("rejected", "generations", "pop_size", "seed") if k in b})
+        res["baselines"], bfronts = _run_baselines(problem, baselines, budget, seed)
+        fronts.update(bfronts)
     res["hypervolume"] = hypervolumes(problem, fronts, fr["std_range_pct"][1] / 100)
     for name in res.get("baselines", {}):
         res["baselines"][name]["hypervolume"] = res["hypervolume"]["values"][name]
@@ -542,9 +507,7 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
     return res
 
 
-# ============================================================================ CLI
-
-
+# ============================================================================ for govjax report
 def report_front(record, quick: bool = False, progress: bool = False) -> list:
     """The Pareto front of ``record`` for ``govjax report`` (a list of points with
     ``distance_pu``, ``freq_std_hz``, ``settings`` and ``label``).
@@ -552,15 +515,7 @@ def report_front(record, quick: bool = False, progress: bool = False) -> list:
     The longest segment of a segmented record is used. ``quick``: its first 6 h, dt 0.05 s, a
     3-point front (a first look, seconds); otherwise the default 12-point front with the default
     numerics (minutes on a week)."""
-    from ..data import records as data
-    from ..analysis import pareto
-
-    try:
-        from ..sim.segments import segments_of  # segmented records, where this installation has them
-
-        rec = max(segments_of(record), key=lambda s: s.duration_s)
-    except ImportError:
-        rec = record
+    rec = max(segments_of(record), key=lambda s: s.duration_s)
     n_points, iterations, numerics, proxy = 12, 30, Numerics(), Proxy()
     if quick:
         if rec.duration_s > 6 * 3600:
@@ -572,6 +527,6 @@ def report_front(record, quick: bool = False, progress: bool = False) -> list:
     numerics = replace(numerics, input_interp=scan_interp)
     problem = Problem(df, interval_s=rec.interval_s, numerics=numerics, proxy=proxy,
                       progress=progress)
-    res = pareto.pareto(df, n_points=n_points, iterations=iterations, problem=problem)
+    res = pareto(df, n_points=n_points, iterations=iterations, problem=problem)
     return [dict(distance_pu=p["distance_pu"], freq_std_hz=p["freq_std_hz"],
                  settings=p["settings"], label=str(i + 1)) for i, p in enumerate(res["points"])]
