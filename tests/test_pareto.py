@@ -33,6 +33,72 @@ def test_hypervolume_2d_by_hand():
         pytest.approx(6.0)
     assert PT.hypervolume_2d([[5, 5]], [4, 4]) == 0.0
     assert PT.hypervolume_2d([[0, 0]], [2, 3]) == pytest.approx(6.0)
+    # a point on the reference point's edge adds nothing; one dominated point of two
+    assert PT.hypervolume_2d([[1, 4], [4, 1]], [4, 4]) == 0.0
+    assert PT.hypervolume_2d([[1, 1], [2, 2]], [3, 3]) == pytest.approx(4.0)
+
+
+class _Defaults:
+    """A stand-in problem whose default has distance 2 pu and std 0.1 Hz."""
+
+    def reference(self):
+        return dict(distance_pu=2.0, freq_std_hz=0.1)
+
+
+def test_hypervolumes_of_named_fronts_by_hand():
+    """Relative points (0.5, 1.0) and (1.0, 0.5) in the region std <= 1.2; (1.5, 2.0) is
+    outside it and neither moves the reference point nor adds area: the reference point is
+    (1.0 + 0.05 x (1.0 - 0.5), 1.2) = (1.025, 1.2), the area 0.525 x 0.2 + 0.025 x 0.5."""
+    fronts = {"a": [dict(distance_pu=1.0, freq_std_hz=0.1), dict(distance_pu=2.0, freq_std_hz=0.05)],
+              "b": [dict(distance_pu=3.0, freq_std_hz=0.2)]}
+    hv = PT.hypervolumes(_Defaults(), fronts, 1.2)
+    np.testing.assert_allclose(hv["reference_point_rel"], [1.025, 1.2], rtol=1e-12)
+    assert hv["reference_point"]["distance_pu"] == pytest.approx(2.05)
+    assert hv["reference_point"]["freq_std_hz"] == pytest.approx(0.12)
+    assert hv["values"]["a"] == pytest.approx(0.525 * 0.2 + 0.025 * 0.5, rel=1e-12)
+    assert hv["values"]["b"] == 0.0
+
+
+def _paper_point(label, distance, std, in_space=True, feasible=True):
+    return dict(label=label, short=label, distance_pu=distance, freq_std_hz=std,
+                in_space=in_space, outside_why="kp = 20 is outside the bounds 0:10",
+                feasible=feasible)
+
+
+def test_compare_paper_with_known_points():
+    """A front (1, 3), (2, 2), (3, 1) against paper points placed by hand."""
+    front = [dict(distance_pu=d, freq_std_hz=s) for d, s in [(2, 2), (1, 3), (3, 1)]]
+    paper = [_paper_point("dominated", 2.5, 2.5),
+             _paper_point("on the line", 1.5, 2.5),
+             _paper_point("below the line", 0.5, 2.5),
+             _paper_point("low std", 5.0, 0.5),
+             _paper_point("outside", 0.1, 5.0, in_space=False, feasible=False)]
+    c = {x["label"]: x for x in PT.compare_paper(front, paper)}
+    assert c["dominated"]["dominated"] and c["dominated"]["dominated_by"] == [0]
+    assert "why_not_dominated" not in c["dominated"]
+    # on the line between (1, 3) and (2, 2): distance 1.5 at std 2.5, a gap of 0 %
+    line = c["on the line"]
+    assert not line["dominated"] and line["dominated_by"] == []
+    assert line["front_distance_at_its_std_pu"] == pytest.approx(1.5)
+    assert line["gap_pct"] == pytest.approx(0.0, abs=1e-12) and line["matched"]
+    assert line["why_not_dominated"].startswith("matched: 0.0 % more distance")
+    assert "between points 1 and 2" in line["why_not_dominated"]
+    below = c["below the line"]
+    assert below["gap_pct"] == pytest.approx(100 * (0.5 / 1.5 - 1)) and not below["matched"]
+    assert below["why_not_dominated"] == ("the front misses it: 66.7 % below the line between "
+                                          "points 1 and 2")
+    low = c["low std"]
+    assert not low["matched"] and low["why_not_dominated"] == "its std is below every front point's"
+    out = c["outside"]
+    assert out["why_not_dominated"] == ("it breaks a constraint; outside the tuned space: kp = 20 "
+                                        "is outside the bounds 0:10; its std is above the "
+                                        "front's range")
+
+
+def test_choose_takes_the_least_distance_at_the_defaults_std_or_better():
+    pts = [dict(distance_pu=d, freq_std_hz=s) for d, s in [(3, 0.09), (2, 0.1), (1, 0.11)]]
+    assert PT.choose(pts, dict(freq_std_hz=0.1)) is pts[1]
+    assert PT.choose(pts, dict(freq_std_hz=0.05)) is None
 
 
 # ---------------------------------------------------------------- the front
@@ -82,8 +148,13 @@ def test_paper_points_are_marked_and_compared(small):
     labels = [q["short"] for q in res["paper"]]
     assert labels[0] == "default" and len(labels) == 15
     assert any(q["short"].startswith("dz") and not q["in_space"] for q in res["paper"])
+    fr = [[p["distance_pu"], p["freq_std_hz"]] for p in res["points"]]
     for q, c in zip(res["paper"], res["paper_comparison"]):
-        assert c["dominated"] or c["why_not_dominated"]
+        x = [q["distance_pu"], q["freq_std_hz"]]
+        # exactly the front points that dominate it are listed
+        assert c["dominated_by"] == [i for i, f in enumerate(fr) if PT.dominates(f, x)]
+        assert c["dominated"] == bool(c["dominated_by"])
+        assert ("why_not_dominated" in c) == (not c["dominated"])
         for i in c["dominated_by"]:
             p = res["points"][i]
             assert p["distance_pu"] <= q["distance_pu"] and p["freq_std_hz"] <= q["freq_std_hz"]
@@ -94,8 +165,21 @@ def test_baseline_uses_the_fronts_budget_and_hypervolumes_are_reported(small):
     b = res["baselines"]["random"]
     assert b["simulations"] == b["budget"] == math.ceil(res["cost"]["full_simulation_equivalents"])
     hv = res["hypervolume"]["values"]
-    assert hv["gradient"] > 0 and hv["random"] >= 0
+    assert hv["gradient"] > 0
     assert PT.nondominated([[p["distance_pu"], p["freq_std_hz"]] for p in b["front"]]).all()
+    # the reported hypervolumes are those of the fronts' relative points in the common region
+    d = res["default"]
+    ref_pt = res["hypervolume"]["reference_point_rel"]
+    assert ref_pt[1] == pytest.approx(res["std_range_pct"][1] / 100, rel=1e-12)
+    for name, pts in (("gradient", res["points"]), ("random", b["front"])):
+        rel = [[p["distance_pu"] / d["distance_pu"], p["freq_std_hz"] / d["freq_std_hz"]]
+               for p in pts]
+        assert hv[name] == PT.hypervolume_2d(rel, ref_pt)
+    assert b["hypervolume"] == hv["random"]
+    # the baseline's front: its feasible non-dominated points among all it simulated
+    allp = np.array([[e["distance_pu"], e["freq_std_hz"]] for e in b["all_points"]])
+    for p in b["front"]:
+        assert not any(PT.dominates(q, [p["distance_pu"], p["freq_std_hz"]]) for q in allp)
 
 
 def test_nsga2_baseline_respects_its_budget(small):
@@ -105,16 +189,54 @@ def test_nsga2_baseline_respects_its_budget(small):
     assert b["simulations"] == 14 and len(b["exact"]) == 14
 
 
-def test_plot_is_written(small, tmp_path):
+@pytest.fixture
+def saved_figures(monkeypatch):
+    """The matplotlib figures written while the test runs (their content stays readable after
+    the writer closes them)."""
+    from matplotlib.figure import Figure
+
+    saved, savefig = [], Figure.savefig
+
+    def recording(fig, *args, **kwargs):
+        saved.append(fig)
+        return savefig(fig, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", recording)
+    return saved
+
+
+def check_front_figure(fig, res):
+    """The figure draws the front's points in order, numbered, every paper setting labelled,
+    and each baseline's front as a step line."""
+    ax = fig.axes[0]
+    pts = res["points"]
+    lines = {ln.get_label(): ln for ln in ax.lines}
+    hv = res["hypervolume"]["values"]["gradient"]
+    front_line = lines[f"gradient front ({len(pts)} points) (HV {hv:.3f})"]
+    np.testing.assert_array_equal(front_line.get_xydata(),
+                                  [[p["distance_pu"], p["freq_std_hz"]] for p in pts])
+    texts = [t.get_text() for t in ax.texts]
+    assert texts[:len(pts)] == [str(i + 1) for i in range(len(pts))]
+    assert sorted(texts[len(pts):]) == sorted(q["short"] for q in res["paper"])
+    for name, b in (res.get("baselines") or {}).items():
+        step = lines[f"{b['method']}: front of {b['simulations']} full simulations "
+                     f"(HV {b['hypervolume']:.3f})"]
+        np.testing.assert_array_equal(step.get_xydata(), sorted(
+            [p["distance_pu"], p["freq_std_hz"]] for p in b["front"]))
+
+
+def test_plot_is_written(small, tmp_path, saved_figures):
     _, _, res = small
     out = tmp_path / "front.png"
     from govjax.report.figures import pareto_front
 
     pareto_front(res, str(out))
-    assert out.stat().st_size > 20_000
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(saved_figures) == 1
+    check_front_figure(saved_figures[0], res)
 
 
-def test_cli_pareto_writes_json_and_plot(tmp_path, capsys):
+def test_cli_pareto_writes_json_and_plot(tmp_path, capsys, saved_figures):
     js, png = tmp_path / "f.json", tmp_path / "f.png"
     rc = main(["pareto", "--days", "0.25", "--seed", "7", "--dt", "0.05", "--params",
                "kp,ki,floating_dead_zone", "--points", "3", "--iterations", "4",
@@ -127,7 +249,9 @@ def test_cli_pareto_writes_json_and_plot(tmp_path, capsys):
     assert set(p["settings"]) >= {"kp", "ki", "tf", "dead_zone", "floating_dead_zone"}
     for k in ("distance_pu", "movements", "freq_std_hz", "response_time_s"):
         assert k in p
-    assert png.stat().st_size > 20_000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(saved_figures) == 1
+    check_front_figure(saved_figures[0], res)
 
 
 def test_cli_pareto_refuses_bad_input(capsys):

@@ -75,6 +75,62 @@ def test_optimiser_iterates_stay_in_the_box(sine_problem):
     assert np.all(th >= np.array(pr.space.lo) - 1e-12) and np.all(th <= np.array(pr.space.hi) + 1e-12)
 
 
+# ---------------------------------------------------------------- the optimiser's step
+def step(u, grad, g, jac_g, scale=1.0, lr=0.1, delta=0.003):
+    """One ``constrained_descent`` step and the projection onto the box, for members [B, P]
+    with constraints g [B, C] and their Jacobians [B, C, P]."""
+    import optax
+
+    u = np.asarray(u, float)
+    tx = T.constrained_descent(optax.constant_schedule(lr), np.full(np.shape(g)[1], delta))
+    upd, _ = tx.update(np.asarray(grad, float), tx.init(u), u,
+                       constraints=T.Linearised(np.asarray(g, float), np.asarray(jac_g, float)),
+                       member_scale=np.full(len(u), scale))
+    return T.project_to_box(u, upd)
+
+
+FAR = [[-1.0]], [[[1.0, 0.0]]]  # one constraint far from active
+
+
+def test_step_is_a_normalised_descent_scaled_by_the_schedule_and_each_members_scale():
+    u = step([[0.5, 0.5]], [[3.0, 4.0]], *FAR)
+    np.testing.assert_allclose(u, [[0.5 - 0.1 * 0.6, 0.5 - 0.1 * 0.8]], rtol=1e-12)
+    u = step([[0.5, 0.5]], [[3.0, 4.0]], *FAR, scale=0.5)
+    np.testing.assert_allclose(u, [[0.5 - 0.05 * 0.6, 0.5 - 0.05 * 0.8]], rtol=1e-12)
+
+
+def test_step_slides_along_an_active_constraint():
+    """g = u0 - 0.5 <= 0 is active: descent along (1, 1) keeps only its tangent part (0, 1)."""
+    u = step([[0.5, 0.5]], [[-1.0, -1.0]], [[0.0]], [[[1.0, 0.0]]])
+    np.testing.assert_allclose(u, [[0.5, 0.6]], rtol=1e-12)
+
+
+def test_step_restores_a_violated_constraint():
+    """g = 0.1 > 0 with dg/du = (1, 0) and no objective gradient: the Gauss-Newton step brings
+    g to -delta / 2."""
+    u = step([[0.5, 0.5]], [[0.0, 0.0]], [[0.1]], [[[1.0, 0.0]]])
+    np.testing.assert_allclose(u, [[0.5 - (0.1 + 0.0015), 0.5]], rtol=1e-9)
+
+
+def test_step_stays_in_the_box_and_drops_components_leaving_it():
+    # at the upper face of u0 the descent's u0 component is dropped, the rest renormalised
+    u = step([[1.0, 0.5]], [[-1.0, -1.0]], *FAR)
+    np.testing.assert_allclose(u, [[1.0, 0.6]], rtol=1e-12)
+    # a step across the lower face ends on it; two members in one batch move independently
+    u = step([[0.02, 0.5], [0.5, 0.5]], [[1.0, 0.0], [0.0, -1.0]], [[-1.0], [-1.0]],
+             [[[1.0, 0.0]], [[1.0, 0.0]]])
+    np.testing.assert_allclose(u, [[0.0, 0.5], [0.5, 0.6]], rtol=1e-12)
+
+
+def test_cost_counter_by_hand():
+    c = T.CostCounter(full_steps=100, proxy_steps=30)
+    c.proxy(2, 3)  # two settings with three tangents each: 2 x 4 x 30 / 100
+    c.proxy(1, 0)
+    c.exact(1)
+    assert c.counts == dict(exact_simulations=1, proxy_values=1, proxy_gradients=2,
+                            full_simulation_equivalents=pytest.approx(2.4 + 0.3 + 1))
+
+
 # ---------------------------------------------------------------- constraints
 def test_response_time_matches_eq17():
     for kp, ki in [(1.0, 5 / 12), (5.0, 25 / 12), (0.0, 0.1)]:

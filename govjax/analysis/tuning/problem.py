@@ -130,16 +130,14 @@ def _as_params(p: GovernorParams) -> GovernorParams:
 class ProxyRuns:
     """The smooth proxy on ``Proxy.days`` of the record in windows spread evenly over it."""
 
-    def __init__(self, df: np.ndarray, interval_s: float, spec: Proxy, cfg, space: Space,
-                 cost: CostCounter):
-        self.spec, self.cfg, self.space, self.cost = spec, cfg, space, cost
+    def __init__(self, df: np.ndarray, interval_s: float, spec: Proxy, cfg, space: Space):
+        self.spec, self.cfg, self.space = spec, cfg, space
         self.windows_idx = proxy_windows(df.size, interval_s, spec.days, spec.window_s)
         self.windows = jnp.asarray(np.stack([df[a:b] for a, b in self.windows_idx]))
         self.window_intervals = self.windows.shape[1] - 1
         self.chunk = int(min(3600, self.window_intervals))
         self.steps = len(self.windows_idx) * self.window_intervals * cfg.n_sub
         self.base = _as_params(space.base)
-        self._ref = None
 
     def _batch(self, thetas, base, temperature, with_jac):
         return proxy_batch(thetas, base, self.windows, jnp.asarray(temperature), cfg=self.cfg,
@@ -149,22 +147,18 @@ class ProxyRuns:
         """(values [B, 3], jac [B, 3, P] or None): distance, std, movements on the proxy."""
         thetas = jnp.asarray(np.atleast_2d(thetas), jnp.float64)
         v, j = self._batch(thetas, self.base, temperature, with_jac)
-        self.cost.proxy(thetas.shape[0], self.space.size if with_jac else 0)
         return np.asarray(v), (None if j is None else np.asarray(j))
 
-    def reference(self, batch: int = 1) -> np.ndarray:
+    def default_values(self, batch: int = 1) -> np.ndarray:
         """Proxy values of the default settings at the final temperature (the normalisation).
 
         Computed by the optimiser's own compiled function (a batch of ``batch`` copies, with
         tangents), which costs one iteration but saves a compilation."""
-        if self._ref is None:
-            d = GovernorParams()
-            theta = np.tile([float(getattr(d, k)) for k in self.space.names], (batch, 1))
-            # the default settings themselves (not the base, which may differ in untuned entries)
-            v, _ = self._batch(jnp.asarray(theta), _as_params(d), self.spec.t_end, True)
-            self.cost.proxy(1, self.space.size)
-            self._ref = np.asarray(v)[0]
-        return self._ref
+        d = GovernorParams()
+        theta = np.tile([float(getattr(d, k)) for k in self.space.names], (batch, 1))
+        # the default settings themselves (not the base, which may differ in untuned entries)
+        v, _ = self._batch(jnp.asarray(theta), _as_params(d), self.spec.t_end, True)
+        return np.asarray(v)[0]
 
 
 class SurrogateFunctions(NamedTuple):
@@ -229,12 +223,12 @@ class Problem:
         self.progress = progress
         cfg_exact = make_config(interval_s, numerics, mech, grid, "exact")
         cfg_proxy = _proxy_config(interval_s, numerics, proxy, mech, grid)
-        self.cost = CostCounter((df.size - 1) * cfg_exact.n_sub, 0)
-        self.proxy_runs = ProxyRuns(df, self.interval_s, proxy, cfg_proxy, self.space, self.cost)
-        self.cost.proxy_steps = self.proxy_runs.steps
+        self.proxy_runs = ProxyRuns(df, self.interval_s, proxy, cfg_proxy, self.space)
+        self.cost = CostCounter((df.size - 1) * cfg_exact.n_sub, self.proxy_runs.steps)
         self.exact_runs = ExactRuns(df, cfg_exact, mech, self.cost, progress)
         self._surrogate = None
         self._ref_exact = None
+        self._ref_proxy = None
 
     @property
     def counts(self) -> dict:
@@ -263,11 +257,17 @@ class Problem:
 
     def proxy(self, thetas, temperature, with_jac: bool = True):
         """(values [B, 3], jac [B, 3, P] or None): distance, std, movements on the proxy."""
-        return self.proxy_runs(thetas, temperature, with_jac)
+        v, j = self.proxy_runs(thetas, temperature, with_jac)
+        self.cost.proxy(len(v), self.space.size if with_jac else 0)
+        return v, j
 
     def proxy_reference(self, batch: int = 1) -> np.ndarray:
-        """Proxy values of the default settings at the final temperature (``ProxyRuns``)."""
-        return self.proxy_runs.reference(batch)
+        """Proxy values of the default settings at the final temperature, computed once
+        (``ProxyRuns.default_values``)."""
+        if self._ref_proxy is None:
+            self._ref_proxy = self.proxy_runs.default_values(batch)
+            self.cost.proxy(1, self.space.size)
+        return self._ref_proxy
 
     def member_functions(self) -> SurrogateFunctions:
         """The optimiser's jitted per-member functions (``surrogate_functions``), built once."""
