@@ -11,6 +11,7 @@ import pytest
 
 import govjax
 from govjax import GovernorParams as P, Numerics
+from govjax.analysis import baselines as BL
 from govjax.analysis import pareto as PT
 from govjax.analysis import tune as T
 from govjax.cli import main
@@ -185,7 +186,7 @@ def test_baseline_uses_the_fronts_budget_and_hypervolumes_are_reported(small):
 def test_nsga2_baseline_respects_its_budget(small):
     pytest.importorskip("pymoo")
     _, pr, _ = small
-    b = PT.nsga2(pr, 14, seed=1, pop_size=6)
+    b = BL.nsga2(pr, 14, seed=1, pop_size=6)
     assert b["simulations"] == 14 and len(b["exact"]) == 14
 
 
