@@ -203,6 +203,7 @@ from govjax import Numerics
 from govjax.analysis import pareto
 from govjax.analysis import tune
 from govjax.data import synthetic_nordic
+from govjax.report.figures import pareto_front
 
 rec = synthetic_nordic(days=0.25, seed=7)
 nu = Numerics(dt=0.05)
@@ -212,7 +213,7 @@ res = pareto.pareto(rec.df, n_points=6, iterations=16, problem=problem)
 res["numerics"] = dict(dt_s=0.05, input_interp="linear", output_step_s=0.2)
 import tempfile
 png = Path(tempfile.mkdtemp()) / "live_front.png"
-pareto.plot(res, str(png), title="Live example: 6 h synthetic")
+pareto_front(res, str(png), title="Live example: 6 h synthetic")
 from IPython.display import Image
 display(Image(str(png)))
 best = tune.tune(rec.df, max_freq_std="default", iterations=10, problem=problem)
