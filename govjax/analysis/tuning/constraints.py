@@ -18,6 +18,7 @@ from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
 from ...model.linear import linear_stability, response_time, spectral_radii
 from .. import fcr as fcr_mod
+from .space import jnp_params
 
 MIN_DECAY_RATE = 1e-3
 """Stability margin used in optimisation: the slowest linear mode must decay at >= 1e-3 1/s
@@ -129,8 +130,7 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
                response_time_ok=cons.max_response_time is None or tr <= cons.max_response_time)
     ok = st["stable"] and res["response_time_ok"]
     if cons.fcr is not None:
-        m = _fcr_margins_jit(GovernorParams(*[jnp.asarray(float(v)) for v in p]),
-                             prod=cons.fcr, mech=mech)
+        m = _fcr_margins_jit(jnp_params(p), prod=cons.fcr, mech=mech)
         lin = dict(stability_margin=float(m.stability),
                    performance_margin=None if m.performance is None else float(m.performance))
         lin_ok = lin["stability_margin"] >= 0 and (m.performance is None

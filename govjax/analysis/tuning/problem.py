@@ -30,7 +30,7 @@ from ...model.linear import step_matrices
 from ...sim.scan import Numerics, make_config
 from .constraints import Constraints, constraint_values
 from .proxy import Proxy, exact_batch, proxy_batch, proxy_windows
-from .space import Space
+from .space import Space, jnp_params
 
 EXACT_BATCH = 8
 """Settings per vmapped exact run (measured on 2 cores: ~3x the throughput of one at a time)."""
@@ -123,10 +123,6 @@ class ExactRuns:
         return [dict(self._cache[s]) for s in settings]
 
 
-def _as_params(p: GovernorParams) -> GovernorParams:
-    return GovernorParams(*[jnp.asarray(float(v)) for v in p])
-
-
 class ProxyRuns:
     """The smooth proxy on ``Proxy.days`` of the record in windows spread evenly over it."""
 
@@ -137,7 +133,7 @@ class ProxyRuns:
         self.window_intervals = self.windows.shape[1] - 1
         self.chunk = int(min(3600, self.window_intervals))
         self.steps = len(self.windows_idx) * self.window_intervals * cfg.n_sub
-        self.base = _as_params(space.base)
+        self.base = jnp_params(space.base)
 
     def _batch(self, thetas, base, temperature, with_jac):
         return proxy_batch(thetas, base, self.windows, jnp.asarray(temperature), cfg=self.cfg,
@@ -157,7 +153,7 @@ class ProxyRuns:
         d = GovernorParams()
         theta = np.tile([float(getattr(d, k)) for k in self.space.names], (batch, 1))
         # the default settings themselves (not the base, which may differ in untuned entries)
-        v, _ = self._batch(jnp.asarray(theta), _as_params(d), self.spec.t_end, True)
+        v, _ = self._batch(jnp.asarray(theta), jnp_params(d), self.spec.t_end, True)
         return np.asarray(v)[0]
 
 
