@@ -118,7 +118,7 @@ class ExactRuns:
             gv.validate_settings(s, self.mech)
         batches = [todo[i:i + EXACT_BATCH] for i in range(0, len(todo), EXACT_BATCH)]
         for b in progress_bar(batches, self.progress and bool(batches),
-                           f"{desc} ({len(todo)} full simulations)", "batch"):
+                              f"{desc} ({len(todo)} full simulations)", "batch"):
             self._run(b)
         return [dict(self._cache[s]) for s in settings]
 
@@ -165,7 +165,8 @@ class SurrogateFunctions(NamedTuple):
     step_matrices: object
     """u -> (step matrices, d/du) of the closed loop and the governor loop, vmapped."""
     n_constraints: int
-    """Constraints in the objective's output (besides the stability constraint)."""
+    """Constraints per member: the objective's rows after the first, and the stability
+    constraint (computed outside jit)."""
 
 
 def surrogate_functions(space: Space, cons: Constraints, mech: Mechanics, grid: GridParams,
