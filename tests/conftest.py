@@ -29,7 +29,7 @@ def shared_week_path():
 
 @pytest.fixture(scope="session")
 def shared_week(shared_week_path):
-    """The measured week, loaded once per session (FrequencyRecord)."""
-    from govjax.data import load_frequency
+    """The measured week, read once per session as the command line reads it (FrequencyRecord)."""
+    from govjax.data import read_frequency
 
-    return load_frequency(shared_week_path)
+    return read_frequency(shared_week_path)

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from govjax.data import readers
+from govjax.data import parse, readers
 from govjax.data import DataError, FrequencyRecord
 from govjax.data.readers import read_frequency
 from govjax.sim.segments import SegmentedRecord
@@ -396,7 +396,7 @@ def test_fast_and_slow_paths_agree(tmp_path, monkeypatch):
     t = utc_times("2015-02-01", 5000, 0.1)
     p = write_fingrid(tmp_path / "f.csv", t)
     fast = read_frequency(p, resample=None)
-    monkeypatch.setattr(readers, "_fast_layout", lambda *a: None)
+    monkeypatch.setattr(parse, "_fast_layout", lambda *a: None)
     slow = read_frequency(p, resample=None)
     assert fast.start == slow.start
     np.testing.assert_array_equal(fast.hz, slow.hz)

@@ -1,16 +1,12 @@
 """Measured guide-vane opening (GVO): movement indicators and comparison with a simulation.
 
-- :func:`read_gvo` reads a plant's logged GVO (any layout :mod:`govjax.readers` reads: CSV,
-  Parquet, folders, archives; a time column and an opening column) into a :class:`GVORecord`
-  in per unit of full stroke. Units: ``pu`` (0..1 of stroke), ``percent`` (0..100), or any
-  unit with ``stroke=`` full stroke in it (e.g. mm); ``auto`` takes percent when the values
-  exceed 1.5, else pu (reported). Cleaning as for frequency (order, duplicates, spikes
-  outside -5..105 % of stroke, gaps interpolated up to ``max_gap_s``, longer ones split).
+- The record and its reader, :class:`GVORecord` and :func:`read_gvo`, are
+  :mod:`govjax.data.gvo` (re-imported here).
 - :func:`movement_runs`, :func:`movements`, :func:`threshold_sweep`: the movement distance and
   amount of docs/model.md (a movement is a run of samples moving one way without stopping; one
   shorter than the threshold is noise, left out of both), vectorised, equal to
-  :func:`govjax.metrics.movements_numpy`; the sweep over thresholds is paper Figure 5. The
-  indicators depend on the sampling step: every result says which.
+  :func:`govjax.sim.indicators.movements_numpy`; the sweep over thresholds is paper Figure 5.
+  The indicators depend on the sampling step: every result says which.
 - :func:`compare` simulates the governor driven by the measured frequency over the interval
   of a measured GVO and puts them side by side (paper Figure 4). The simulated GVO is a
   deviation from the operating point, the measured one an absolute opening: both are shown
@@ -22,123 +18,18 @@ from __future__ import annotations
 from .._json import jsonable
 
 import math
-from dataclasses import dataclass, field
-from typing import Optional, Sequence
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
 
-from ..data.records import DataError
+from ..data.gvo import GVO_UNITS, GVORecord, read_gvo  # noqa: F401  (read from here too)
+from ..data.records import DataError, FrequencyRecord, input_for_scan
 from ..sim.indicators import STOP_TOL
 
-GVO_UNITS = ("auto", "pu", "percent")
-GVO_BAND_PU = (-0.05, 1.05)
-"""Plausible band of an absolute opening [pu of stroke]; outside, a sample is a spike."""
-GVO_NAMES = ("gvo", "guide_vane", "guidevane", "opening", "gv", "servo", "stroke", "wicket",
-             "position")
 PAPER_THRESHOLD = 1e-4
 """The threshold the paper uses for measured GVO [pu] (docs/model.md)."""
 DEFAULT_THRESHOLDS = tuple([0.0] + list(np.round(np.geomspace(1e-6, 1e-2, 25), 12)))
-
-
-# ============================================================================ the record
-@dataclass(frozen=True, eq=False)
-class GVORecord:
-    """Guide-vane opening [pu of stroke] on a uniform grid: ``y`` (no NaN), one sample every
-    ``interval_s`` from ``start`` (UTC, or None); ``segments`` when long gaps split it."""
-
-    y: np.ndarray
-    interval_s: float
-    start: Optional[pd.Timestamp] = None
-    source: str = ""
-    report: dict = field(default_factory=dict)
-    segments: tuple = ()
-
-    def __post_init__(self):
-        y = np.array(self.y, np.float64).reshape(-1)
-        if y.size == 0 or not np.all(np.isfinite(y)):
-            raise DataError("a GVO record needs finite samples (NaN are gaps: read it with "
-                            "read_gvo)")
-        y.setflags(write=False)
-        object.__setattr__(self, "y", y)
-
-    @property
-    def n(self) -> int:
-        return int(self.y.size)
-
-    @property
-    def duration_s(self) -> float:
-        return self.n * self.interval_s
-
-    @property
-    def end(self):
-        return None if self.start is None else self.start + pd.Timedelta(
-            seconds=self.duration_s)
-
-    def time_s(self) -> np.ndarray:
-        return np.arange(self.n) * self.interval_s
-
-
-def _detect_gvo(v: np.ndarray):
-    p99 = float(np.percentile(np.abs(v), 99)) if v.size else 0.0
-    if p99 > 1.5:
-        return "percent", f"99 % of |values| <= {p99:.3g} (> 1.5): percent of stroke"
-    return "pu", f"99 % of |values| <= {p99:.3g} (<= 1.5): per unit of stroke"
-
-
-def _quantity(stroke: Optional[float]):
-    from ..data.readers import Quantity
-
-    def convert(v, unit):
-        if stroke is not None:
-            return v / stroke
-        return v / 100.0 if unit == "percent" else v
-
-    hint = "unit='pu' or 'percent', or stroke= (--stroke) for other units"
-    return Quantity("GVO", "pu", _detect_gvo, convert, hint)
-
-
-def read_gvo(source, *, column: Optional[str] = None, time_column: Optional[str] = None,
-             unit: str = "auto", stroke: Optional[float] = None, max_gap_s: float = 10.0,
-             long_gaps: str = "split", band=GVO_BAND_PU, start=None, end=None,
-             **kw) -> GVORecord:
-    """Read a measured guide-vane opening (see the module docstring). ``column``: the GVO
-    column (default: a name with gvo/opening/guide vane/servo/stroke..., else detected);
-    ``stroke``: full stroke in the file's unit (values are divided by it). Long gaps split
-    the record: ``GVORecord.segments`` holds the parts (the indicators are summed over
-    them)."""
-    from ..data import readers
-
-    u = str(unit or "auto").lower()
-    if stroke is not None:
-        if not (stroke > 0):
-            raise DataError(f"stroke={stroke} must be > 0 (full stroke in the file's unit)")
-        u = f"stroke={stroke:g}"
-    elif u not in GVO_UNITS:
-        raise DataError(f"unit={unit!r} is not known for a GVO: use 'auto', 'pu' or 'percent' "
-                        "(or stroke= for another unit)")
-    if column is None:
-        names = readers.header_names(source)
-        for key in GVO_NAMES:
-            hits = [n for n in names if key in str(n).lower().replace(" ", "_")]
-            if hits:
-                column = hits[0]
-                break
-    q = _quantity(stroke)
-    segs, rep, src = readers.read_series(source, q, band=band, column=column,
-                                         time_column=time_column,
-                                         unit=u if stroke is None else "given",
-                                         max_gap_s=max_gap_s, long_gaps=long_gaps, start=start,
-                                         end=end, **kw)
-    if stroke is not None:
-        rep["unit"] = dict(unit=f"values / {stroke:g} (full stroke)", how="given")
-    rep = jsonable(rep)
-    src = src.replace("measured (", "measured GVO (", 1)
-    parts = tuple(GVORecord(x, iv, t, src, rep) for x, iv, t in segs)
-    if len(parts) == 1:
-        return parts[0]
-    y = np.concatenate([p.y for p in parts])
-    return GVORecord(y, parts[0].interval_s, parts[0].start, src, rep, parts)
 
 
 # ============================================================================ indicators
@@ -168,7 +59,7 @@ def _runs_of(y_or_rec, stop_tol):
 
 def movements(y, threshold: float = 0.0, stop_tol: float = STOP_TOL) -> tuple[int, float]:
     """(amount, distance [pu]) with movements shorter than ``threshold`` left out of both
-    (as :func:`govjax.metrics.movements_numpy`). ``y``: an array or a GVORecord (summed over
+    (as :func:`govjax.sim.indicators.movements_numpy`). ``y``: an array or a GVORecord (summed over
     its segments)."""
     runs = _runs_of(y, stop_tol)
     keep = runs >= threshold
@@ -219,7 +110,6 @@ def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "
     movement amount and distance of each at ``threshold``, counted at the measured step."""
     from dataclasses import replace
 
-    from ..data import records as _data
     from ..model.governor import GovernorParams
     from ..sim.segments import segments_of
     from ..sim.scan import Numerics, trace
@@ -246,10 +136,10 @@ def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "
     a_s = max(0.0, -off - warmup_s)           # window in the segment's own seconds
     i0 = int(math.floor(a_s / seg.interval_s))
     i1 = int(math.ceil((t_hi - off) / seg.interval_s)) + 2
-    sub = _data.FrequencyRecord(seg.hz[i0:min(i1, seg.n)], seg.interval_s,
-                                None if seg.start is None else seg.start + pd.Timedelta(
-                                    seconds=i0 * seg.interval_s), seg.source, seg.report)
-    df, scan_interp, used = _data.input_for_scan(sub, interp)
+    sub = FrequencyRecord(seg.hz[i0:min(i1, seg.n)], seg.interval_s,
+                          None if seg.start is None else seg.start + pd.Timedelta(
+                              seconds=i0 * seg.interval_s), seg.source, seg.report)
+    df, scan_interp, used = input_for_scan(sub, interp)
     nu = replace(numerics, input_interp=scan_interp)
     iv = sub.interval_s
     w0 = -off - i0 * iv                       # GVO start in sub's seconds (the warm-up)
@@ -283,17 +173,3 @@ def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "
         note=("both as deviations from their own mean over the interval; indicators counted at "
               f"the measured step {g.interval_s:g} s (the simulated GVO sampled there)"),
         traces=dict(t_s=t_g - w0, f_hz=f_sim, y_measured=dm, y_simulated=ds)))
-
-
-# ============================================================================ plots
-
-
-
-
-
-
-# ============================================================================ CLI
-
-
-
-

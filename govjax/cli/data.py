@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..data.readers import read_frequency, summary, summary_text
+from ..data.inspect import summary, summary_text
+from ..data.readers import read_frequency
 from .options import add_reader_options, emit, read_options
 
 

@@ -9,7 +9,8 @@ import sys
 from typing import Optional
 
 from .._json import jsonable
-from ..data.readers import DUPLICATE_RULES, FORMATS, ORDER_RULES, SPIKE_BAND_HZ
+from ..data.pipeline import DUPLICATE_RULES, FORMATS, ORDER_RULES
+from ..data.readers import SPIKE_BAND_HZ
 from ..data.records import DataError
 
 
@@ -91,10 +92,10 @@ def numerics_from(args, scan_interp: str):
 
 def load_record(args):
     """The record the command works on: a measured source read by
-    :func:`govjax.readers.read_frequency` (a FrequencyRecord, or a SegmentedRecord when long
-    gaps split it), or the embedded synthetic month."""
-    from ..data import records as data
+    :func:`govjax.data.readers.read_frequency` (a FrequencyRecord, or a SegmentedRecord when
+    long gaps split it), or the embedded synthetic month."""
     from ..data import readers
+    from ..data.synthetic import synthetic_nordic
 
     if args.data:
         # --start/--end are applied while reading, before gaps are examined: a period
@@ -102,7 +103,7 @@ def load_record(args):
         return readers.read_frequency(args.data, start=args.start, end=args.end,
                                       **read_options(args))
     kw = {} if args.seed is None else {"seed": args.seed}
-    rec = data.synthetic_nordic(days=args.days, **kw)
+    rec = synthetic_nordic(days=args.days, **kw)
     if args.start is not None or args.end is not None:
         rec = rec.slice(args.start, args.end)
     return rec

@@ -1,9 +1,25 @@
 """Data layer: reading measured frequency and GVO records, the synthetic month, spectra.
 
 Knows nothing of the model or the simulation; everything above reads records through here.
+
+- :mod:`.records`: :class:`FrequencyRecord`, :class:`DataError`, resolution, the scan's input,
+  spectra;
+- :mod:`.readers`: :func:`read_frequency` (and its strict form :func:`load_frequency`), one
+  pipeline for every source and quantity: :mod:`.sources` (files, folders, archives),
+  :mod:`.parse` and :mod:`.columns` (text and Parquet), :mod:`.units`, :mod:`.timezones`,
+  :mod:`.pipeline` (the cleaning);
+- :mod:`.gvo`: the guide-vane opening reader; :mod:`.inspect`: what ``data inspect`` prints;
+- :mod:`.synthetic`: the embedded synthetic Nordic month.
 """
 
-from .records import *  # noqa: F401,F403
-from .records import (DataError, FrequencyRecord, SHARED_WEEK, change_point_interpolate,  # noqa: F401
-                      input_for_scan, load_frequency, shared_data_path, shared_dir,
-                      synthetic_nordic)
+from .gvo import GVORecord, read_gvo  # noqa: F401
+from .inspect import summary, summary_text  # noqa: F401
+from .readers import header_names, load_frequency, read_frequency, read_series  # noqa: F401
+from .records import (F0, INPUT_INTERPS, OSCILLATION_BAND_S, DataError,  # noqa: F401
+                      FrequencyRecord, amplitude_spectrum, change_point_interpolate,
+                      change_points, dominant_period_s, effective_resolution_s, input_for_scan,
+                      spectrum_peaks)
+from .sources import SHARED_WEEK, shared_data_path, shared_dir  # noqa: F401
+from .synthetic import (LINE_BAND_S, RESOURCE, fit_synthetic_coefficients,  # noqa: F401
+                        synthesize, synthetic_coefficients, synthetic_nordic)
+from .units import UNITS, detect_unit  # noqa: F401

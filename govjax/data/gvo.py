@@ -1,0 +1,125 @@
+"""Reading a measured guide-vane opening (GVO) into a :class:`GVORecord`.
+
+:func:`read_gvo` reads a plant's logged GVO through the frequency reader's pipeline
+(:func:`govjax.data.readers.read_series`: any layout it reads, CSV, Parquet, folders,
+archives; a time column and an opening column) in per unit of full stroke. Units: ``pu``
+(0..1 of stroke), ``percent`` (0..100), or any unit with ``stroke=`` full stroke in it (e.g.
+mm); ``auto`` takes percent when the values exceed 1.5, else pu (reported). Cleaning as for
+frequency (order, duplicates, spikes outside -5..105 % of stroke, gaps interpolated up to
+``max_gap_s``, longer ones split). The movement indicators and the comparison with a
+simulation are :mod:`govjax.analysis.gvo`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+import pandas as pd
+
+from .._json import jsonable
+from .readers import header_names, read_series
+from .records import DataError
+from .units import Quantity
+
+GVO_UNITS = ("auto", "pu", "percent")
+GVO_BAND_PU = (-0.05, 1.05)
+"""Plausible band of an absolute opening [pu of stroke]; outside, a sample is a spike."""
+GVO_NAMES = ("gvo", "guide_vane", "guidevane", "opening", "gv", "servo", "stroke", "wicket",
+             "position")
+
+
+# ============================================================================ the record
+@dataclass(frozen=True, eq=False)
+class GVORecord:
+    """Guide-vane opening [pu of stroke] on a uniform grid: ``y`` (no NaN), one sample every
+    ``interval_s`` from ``start`` (UTC, or None); ``segments`` when long gaps split it."""
+
+    y: np.ndarray
+    interval_s: float
+    start: Optional[pd.Timestamp] = None
+    source: str = ""
+    report: dict = field(default_factory=dict)
+    segments: tuple = ()
+
+    def __post_init__(self):
+        y = np.array(self.y, np.float64).reshape(-1)
+        if y.size == 0 or not np.all(np.isfinite(y)):
+            raise DataError("a GVO record needs finite samples (NaN are gaps: read it with "
+                            "read_gvo)")
+        y.setflags(write=False)
+        object.__setattr__(self, "y", y)
+
+    @property
+    def n(self) -> int:
+        return int(self.y.size)
+
+    @property
+    def duration_s(self) -> float:
+        return self.n * self.interval_s
+
+    @property
+    def end(self):
+        return None if self.start is None else self.start + pd.Timedelta(
+            seconds=self.duration_s)
+
+    def time_s(self) -> np.ndarray:
+        return np.arange(self.n) * self.interval_s
+
+
+def _detect_gvo(v: np.ndarray):
+    p99 = float(np.percentile(np.abs(v), 99)) if v.size else 0.0
+    if p99 > 1.5:
+        return "percent", f"99 % of |values| <= {p99:.3g} (> 1.5): percent of stroke"
+    return "pu", f"99 % of |values| <= {p99:.3g} (<= 1.5): per unit of stroke"
+
+
+def _quantity(stroke: Optional[float]) -> Quantity:
+    def convert(v, unit):
+        if stroke is not None:
+            return v / stroke
+        return v / 100.0 if unit == "percent" else v
+
+    hint = "unit='pu' or 'percent', or stroke= (--stroke) for other units"
+    return Quantity("GVO", "pu", _detect_gvo, convert, hint)
+
+
+def read_gvo(source, *, column: Optional[str] = None, time_column: Optional[str] = None,
+             unit: str = "auto", stroke: Optional[float] = None, max_gap_s: float = 10.0,
+             long_gaps: str = "split", band=GVO_BAND_PU, start=None, end=None,
+             **kw) -> GVORecord:
+    """Read a measured guide-vane opening (see the module docstring). ``column``: the GVO
+    column (default: a name with gvo/opening/guide vane/servo/stroke..., else detected);
+    ``stroke``: full stroke in the file's unit (values are divided by it). Long gaps split
+    the record: ``GVORecord.segments`` holds the parts (the indicators are summed over
+    them)."""
+    u = str(unit or "auto").lower()
+    if stroke is not None:
+        if not (stroke > 0):
+            raise DataError(f"stroke={stroke} must be > 0 (full stroke in the file's unit)")
+        u = f"stroke={stroke:g}"
+    elif u not in GVO_UNITS:
+        raise DataError(f"unit={unit!r} is not known for a GVO: use 'auto', 'pu' or 'percent' "
+                        "(or stroke= for another unit)")
+    if column is None:
+        names = header_names(source)
+        for key in GVO_NAMES:
+            hits = [n for n in names if key in str(n).lower().replace(" ", "_")]
+            if hits:
+                column = hits[0]
+                break
+    q = _quantity(stroke)
+    segs, rep, src = read_series(source, q, band=band, column=column, time_column=time_column,
+                                 unit=u if stroke is None else "given", max_gap_s=max_gap_s,
+                                 long_gaps=long_gaps, start=start, end=end, **kw)
+    if stroke is not None:
+        rep["unit"] = dict(unit=f"values / {stroke:g} (full stroke)", how="given")
+    rep = jsonable(rep)
+    src = src.replace("measured (", "measured GVO (", 1)
+    parts = tuple(GVORecord(x, iv, t, src, rep) for x, iv, t in segs)
+    if len(parts) == 1:
+        return parts[0]
+    y = np.concatenate([p.y for p in parts])
+    return GVORecord(y, parts[0].interval_s, parts[0].start, src, rep, parts)
+

@@ -1,0 +1,100 @@
+"""What a frequency record holds and what cleaning did: what ``govjax data inspect`` prints."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._json import jsonable
+from .records import F0, DataError, dominant_period_s, mean_std, pooled_resolution_s
+
+
+def summary(rec) -> dict:
+    """What ``govjax data inspect`` prints: the summary keys, then the report.
+
+    ``span_s`` (first sample to the end of the last, gaps included), ``sampling_s`` (the
+    file's sampling interval), ``effective_resolution_s`` (median time between value
+    changes), ``gaps`` (each: start, length_s, action), ``mean_offset_hz`` (50 - mean),
+    ``std_hz``, ``minutes_outside_49_9_50_1`` (time outside 49.9..50.1 Hz), ``dominant_period_s``
+    (10..200 s band, longest segment), ``unit`` (as given or detected, with how)."""
+    from ..sim.segments import segments_of
+
+    segs = segments_of(rec)
+    r = rec.report
+    iv = segs[0].interval_s
+    outside = sum(int(np.count_nonzero((s.hz < 49.9) | (s.hz > 50.1))) for s in segs) * iv / 60
+    longest = max(segs, key=lambda s: s.n)
+    try:
+        dom = dominant_period_s(longest)
+    except DataError:
+        dom = None
+    span = (segs[-1].end - segs[0].start).total_seconds() if segs[0].start is not None else \
+        (sum(s.duration_s for s in segs) + sum(g["length_s"] for g in r.get("gaps", {}).get(
+            "listed", []) if g.get("action") == "split"))
+    mean, std = mean_std([s.hz for s in segs])
+    unit = r.get("unit", {})
+    out = dict(
+        source=getattr(rec, "source", ""),
+        format=r.get("format", {}).get("layout"),
+        start=None if segs[0].start is None else str(segs[0].start),
+        end=None if segs[-1].end is None else str(segs[-1].end),
+        span_s=float(span),
+        sampling_s=float(r.get("sampling_s", iv)),
+        interval_s=float(iv),
+        samples=int(sum(x.n for x in segs)),
+        effective_resolution_s=r.get("effective_resolution_s",
+                                     pooled_resolution_s([s.hz for s in segs], iv)),
+        gaps=[dict(start=g["start"], length_s=g["length_s"], action=g.get("action",
+                                                                          "interpolated"))
+              for g in r.get("gaps", {}).get("listed", [])],
+        segments=len(segs),
+        mean_offset_hz=float(F0 - mean),
+        std_hz=float(std),
+        minutes_outside_49_9_50_1=float(outside),
+        dominant_period_s=dom,
+        unit=unit.get("unit"),
+        unit_how=unit.get("how"),
+        unit_why=unit.get("why"),
+        time_zone=r.get("time_zone") or r.get("time_format"),
+        duplicates=r.get("duplicates"),
+        backwards=r.get("backwards"),
+        spikes=r.get("spikes"),
+        resampled=r.get("resampled"),
+    )
+    if r.get("no_date"):
+        out["no_date"] = r["time_format"]
+    out["report"] = r
+    return jsonable(out)
+
+
+def summary_text(s: dict) -> str:
+    """The inspect summary for a person."""
+    L = [f"{s['source']}  [{s['format']}]"]
+    if s.get("no_date"):
+        L.append(f"  times: {s['no_date']}")
+    L.append(f"  from {s['start'] or '0 s'} to {s['end'] or ''}: span {s['span_s']:.0f} s "
+             f"({s['span_s'] / 86400:.2f} days), {s['samples']} samples in {s['segments']} "
+             f"segment{'s' if s['segments'] != 1 else ''}")
+    L.append(f"  sampling {s['sampling_s']:g} s; values change every ~"
+             f"{s['effective_resolution_s']:g} s (effective resolution)")
+    if s.get("resampled"):
+        r = s["resampled"]
+        L.append(f"  resampled {r['from_s']:g} s -> {r['to_s']:g} s ({r['method']})")
+    L.append(f"  unit: {s['unit']} ({s['unit_how']}{': ' + s['unit_why'] if s.get('unit_why') else ''})")
+    L.append(f"  time zone: {s['time_zone']}")
+    for rh in s["report"].get("repeated_hours", []):
+        L.append(f"  repeated hour (end of summer time) from {rh['start']} local: {rh['rule']}")
+    L.append(f"  50 - mean {s['mean_offset_hz']:+.3e} Hz, std {s['std_hz']:.4f} Hz, "
+             f"{s['minutes_outside_49_9_50_1']:.1f} min outside 49.9-50.1 Hz, dominant period "
+             + (f"{s['dominant_period_s']:.1f} s" if s["dominant_period_s"] else "-"))
+    d = s.get("duplicates") or {}
+    L.append(f"  duplicates: {d.get('identical_dropped', 0)} identical dropped, "
+             f"{d.get('differing', 0)} differing (rule: {d.get('rule', 'refuse')}); "
+             f"time jumps back: {(s.get('backwards') or {}).get('count', 0)}; spikes outside "
+             f"{(s.get('spikes') or {}).get('band_hz')} Hz: {(s.get('spikes') or {}).get('count', 0)}")
+    g = s["gaps"]
+    L.append(f"  gaps: {len(g)}" + ("" if not g else ": " + "; ".join(
+        f"{x['start']} {x['length_s']:g} s ({x['action']})" for x in g[:10])
+        + (" ..." if len(g) > 10 else "")))
+    for w in s["report"].get("warnings", []):
+        L.append(f"  warning: {w}")
+    return "\n".join(L)
