@@ -6,7 +6,7 @@ Writes October 2015 (31 daily files in Fingrid's layout, ``Time,Value`` in Finni
 the 25-hour day of the end of summer time included: 26,820,000 rows, ~0.8 GB) from the
 synthetic Nordic record at 0.1 s (values to the mHz), then reads the folder (or, with
 ``--zip``, a monthly zip of it) in a fresh Python process with
-``govjax.readers.read_frequency`` (resampled to 1 s, the default) and reports the wall time
+``govjax.data.readers.read_frequency`` (resampled to 1 s, the default) and reports the wall time
 and the peak resident memory of that process (``ru_maxrss``: imports of numpy, pandas, scipy
 and JAX included). Prints one JSON line.
 """
