@@ -79,7 +79,8 @@ def summary_text(s: dict) -> str:
     if s.get("resampled"):
         r = s["resampled"]
         L.append(f"  resampled {r['from_s']:g} s -> {r['to_s']:g} s ({r['method']})")
-    L.append(f"  unit: {s['unit']} ({s['unit_how']}{': ' + s['unit_why'] if s.get('unit_why') else ''})")
+    why = ": " + s["unit_why"] if s.get("unit_why") else ""
+    L.append(f"  unit: {s['unit']} ({s['unit_how']}{why})")
     L.append(f"  time zone: {s['time_zone']}")
     for rh in s["report"].get("repeated_hours", []):
         L.append(f"  repeated hour (end of summer time) from {rh['start']} local: {rh['rule']}")
@@ -87,10 +88,11 @@ def summary_text(s: dict) -> str:
              f"{s['minutes_outside_49_9_50_1']:.1f} min outside 49.9-50.1 Hz, dominant period "
              + (f"{s['dominant_period_s']:.1f} s" if s["dominant_period_s"] else "-"))
     d = s.get("duplicates") or {}
+    spikes = s.get("spikes") or {}
     L.append(f"  duplicates: {d.get('identical_dropped', 0)} identical dropped, "
              f"{d.get('differing', 0)} differing (rule: {d.get('rule', 'refuse')}); "
              f"time jumps back: {(s.get('backwards') or {}).get('count', 0)}; spikes outside "
-             f"{(s.get('spikes') or {}).get('band_hz')} Hz: {(s.get('spikes') or {}).get('count', 0)}")
+             f"{spikes.get('band_hz')} Hz: {spikes.get('count', 0)}")
     g = s["gaps"]
     L.append(f"  gaps: {len(g)}" + ("" if not g else ": " + "; ".join(
         f"{x['start']} {x['length_s']:g} s ({x['action']})" for x in g[:10])

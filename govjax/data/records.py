@@ -289,7 +289,8 @@ def _values_and_interval(x, interval_s):
     return np.asarray(x, np.float64), float(interval_s)
 
 
-def amplitude_spectrum(hz_or_df, interval_s: Optional[float] = None) -> tuple[np.ndarray, np.ndarray]:
+def amplitude_spectrum(hz_or_df, interval_s: Optional[float] = None
+                       ) -> tuple[np.ndarray, np.ndarray]:
     """Single-sided amplitude spectrum (paper Fig. 9): (frequency [Hz], amplitude).
 
     The mean is removed; amplitude is 2 |FFT| / N (|FFT| / N at the Nyquist bin), so a sine of

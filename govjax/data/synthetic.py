@@ -178,7 +178,8 @@ def synthetic_nordic(days: float = 31, seed: int = 2012, interval_s: float = 1.0
                generation=("FFT synthesis: numpy default_rng(seed) random phases, amplitudes "
                            "from the log-log interpolated PSD, lines at their nearest bin, "
                            "rescaled to the fitted std"),
-               rescaled_by=scale, target_std_hz=coef["std_hz"], target_mean_offset_hz=coef["mean_offset_hz"],
+               rescaled_by=scale, target_std_hz=coef["std_hz"],
+               target_mean_offset_hz=coef["mean_offset_hz"],
                effective_resolution_s=interval_s, gaps=dict(count=0, missing_samples=0,
                                                             longest_s=0.0, listed=[]),
                unit=dict(unit="hz", how="synthetic"))
