@@ -15,7 +15,7 @@ jax.config.update("jax_enable_x64", True)
 from .model.governor import DEFAULT_SETTINGS, GovernorParams, Mechanics  # noqa: E402
 from .model.grid import GridParams  # noqa: E402
 from .model.numerics import Numerics  # noqa: E402
-from .sim.simulate import SimResult, simulate, simulate_traced  # noqa: E402
+from .sim.drivers import SimResult, simulate, simulate_traced  # noqa: E402
 
 __all__ = [
     "DEFAULT_SETTINGS", "GovernorParams", "Mechanics", "GridParams", "Numerics", "SimResult",

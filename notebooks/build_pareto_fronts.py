@@ -201,7 +201,7 @@ front than the week's above. The figures are not the week's.
 code("""
 from govjax import Numerics
 from govjax.analysis import pareto
-from govjax.analysis import tune
+from govjax.analysis import tuning as tune
 from govjax.data import synthetic_nordic
 from govjax.report.figures import pareto_front
 

@@ -23,7 +23,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from ..data.gvo import GVO_UNITS, GVORecord, read_gvo  # noqa: F401  (read from here too)
+from ..data.gvo import GVORecord
 from ..data.records import DataError, FrequencyRecord, input_for_scan
 from ..sim.indicators import STOP_TOL
 
@@ -111,8 +111,9 @@ def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "
     from dataclasses import replace
 
     from ..model.governor import GovernorParams
-    from ..sim.segments import segments_of
-    from ..sim.scan import Numerics, trace
+    from ..data.segments import segments_of
+    from ..model.numerics import Numerics
+    from ..sim.drivers import trace
 
     params = GovernorParams() if params is None else params
     numerics = Numerics() if numerics is None else numerics

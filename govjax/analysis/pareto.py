@@ -36,8 +36,8 @@ import numpy as np
 from ..data import records as data
 from ..model.governor import GovernorParams
 from ..paper import tables as paper
-from ..sim.scan import Numerics
-from ..sim.segments import segments_of
+from ..model.numerics import Numerics
+from ..data.segments import segments_of
 from . import baselines as base_methods
 from . import fcr
 from .tuning.constraints import Constraints, check_constraints
@@ -45,7 +45,7 @@ from .tuning.optimiser import Spec, optimise
 from .tuning.problem import Problem
 from .tuning.proxy import Proxy
 from .tuning.space import Space, parse_params
-from .tuning.tune import describe
+from .tuning.tuner import describe
 
 HV_MARGIN = 0.05
 """The hypervolume's reference point lies this fraction of the front's range beyond its worst

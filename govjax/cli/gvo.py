@@ -6,7 +6,7 @@ from typing import Optional
 
 from ..analysis.gvo import DEFAULT_THRESHOLDS, PAPER_THRESHOLD, compare, gvo_summary
 from ..data.records import DataError
-from ..analysis.gvo import GVO_UNITS, read_gvo
+from ..data.gvo import GVO_UNITS, read_gvo
 from ..report.figures import plot_compare, plot_sweep
 from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
                       load_record, numerics_from, settings_from)

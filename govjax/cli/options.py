@@ -84,7 +84,7 @@ def settings_from(args):
 
 
 def numerics_from(args, scan_interp: str):
-    from ..sim.scan import Numerics
+    from ..model.numerics import Numerics
 
     return Numerics(dt=args.dt, output_step=args.output_step, input_interp=scan_interp,
                     threshold=args.threshold)
@@ -114,7 +114,7 @@ def is_segmented(rec) -> bool:
 
 
 def record_info(rec) -> dict:
-    from ..sim.segments import segments_of
+    from ..data.segments import segments_of
 
     segs = segments_of(rec)
     info = dict(source=rec.source, interval_s=rec.interval_s, duration_s=rec.duration_s,
@@ -132,7 +132,7 @@ def scan_input(args, rec):
     """(df [pu], scan interpolation, data summary) for a record and --input-interp.
     For a record split into segments, df is a list (one array per segment)."""
     from ..data import records as data
-    from ..sim.segments import inputs_for_scan
+    from ..data.segments import inputs_for_scan
 
     interp = getattr(args, "input_interp", "auto")
     if is_segmented(rec):

@@ -23,7 +23,7 @@ def register(sub, common) -> None:
 
 
 def run(args):
-    from ..sim import scan as simulator
+    from ..sim import drivers as simulator
     from ..paper.reproduce import settings_dict
 
     rec = load_record(args)

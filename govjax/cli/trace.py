@@ -20,7 +20,7 @@ def register(sub, common) -> None:
 
 def run(args):
     from ..report import figures as plots
-    from ..sim import scan as simulator
+    from ..sim import drivers as simulator
     from ..paper.reproduce import settings_dict
 
     rec = load_record(args)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..analysis.tune import (DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE, Constraints, Problem, Proxy,
+from ..analysis.tuning import (DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE, Constraints, Problem, Proxy,
                              Space, parse_bounds, parse_params, split_holdout, tune)
 from ..model import governor as gv
 from ..report.text import format_tune

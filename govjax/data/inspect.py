@@ -16,7 +16,7 @@ def summary(rec) -> dict:
     changes), ``gaps`` (each: start, length_s, action), ``mean_offset_hz`` (50 - mean),
     ``std_hz``, ``minutes_outside_49_9_50_1`` (time outside 49.9..50.1 Hz), ``dominant_period_s``
     (10..200 s band, longest segment), ``unit`` (as given or detected, with how)."""
-    from ..sim.segments import segments_of
+    from .segments import segments_of
 
     segs = segments_of(rec)
     r = rec.report

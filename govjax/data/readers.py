@@ -43,7 +43,7 @@ The cleaning (:mod:`govjax.data.pipeline`) is the same for every source and ever
 back, duplicated times, spikes outside ``spike_band_hz`` (default 47.5..52.5 Hz, beyond which
 the Nordic grid code lets generators trip; more than 5 % of them is refused as a wrong unit
 or a broken file), gaps interpolated up to ``max_gap_s`` and longer ones splitting the record
-into segments (a :class:`govjax.sim.segments.SegmentedRecord`), and data sampled faster than
+into segments (a :class:`govjax.data.segments.SegmentedRecord`), and data sampled faster than
 1 s low-pass filtered and decimated to 1 s, the paper's input step. :func:`load_frequency` is
 the same reader with every rule strict. Every refusal is a :class:`govjax.data.DataError`
 that names the file, the line (or time) and the fix. Memory: a month of 0.1 s data, 26.8
@@ -56,10 +56,8 @@ import contextlib
 from typing import Any, Optional, Sequence
 
 from .._json import jsonable
-from .inspect import summary, summary_text  # noqa: F401  (read as readers.summary above)
 from .parse import column_names, read_all
-from .pipeline import (DUPLICATE_RULES, FORMATS, MAX_LISTED, ORDER_RULES,  # noqa: F401
-                       Rules, assemble)
+from .pipeline import MAX_LISTED, Rules, assemble
 from .records import F0, DataError, FrequencyRecord, mean_std
 from .sources import resolve_source
 from .units import FREQUENCY, Quantity, frequency_unit
@@ -78,7 +76,7 @@ def read_frequency(source, *, format: str = "auto", column: Optional[str] = None
     """Read a frequency record (see the module docstring for sources, layouts and cleaning).
 
     Returns a :class:`govjax.data.FrequencyRecord` (no long gap), or a
-    :class:`govjax.sim.segments.SegmentedRecord` when gaps longer than ``max_gap_s`` split
+    :class:`govjax.data.segments.SegmentedRecord` when gaps longer than ``max_gap_s`` split
     it (``long_gaps='split'``). ``start`` / ``end`` keep [start, end) (timestamps, naive =
     UTC, or seconds from the first time) before gaps are examined. ``resample``: ``'auto'``
     (to 1 s when sampled faster), ``None`` / ``'none'`` (as sampled), or a step in seconds.
@@ -97,7 +95,7 @@ def read_frequency(source, *, format: str = "auto", column: Optional[str] = None
             for i, (x, iv, t) in enumerate(seg_recs)]
     if len(recs) == 1:
         return recs[0]
-    from ..sim.segments import SegmentedRecord
+    from .segments import SegmentedRecord
 
     rep["span_s"] = None if recs[0].start is None else (recs[-1].end
                                                         - recs[0].start).total_seconds()

@@ -95,7 +95,7 @@ class FrequencyRecord:
 
     @property
     def segments(self) -> tuple:
-        """The record as its own single segment (see :class:`govjax.sim.segments.SegmentedRecord`
+        """The record as its own single segment (see :class:`govjax.data.segments.SegmentedRecord`
         for records split by long gaps)."""
         return (self,)
 
@@ -254,30 +254,35 @@ def change_point_interpolate(x: np.ndarray) -> np.ndarray:
 INPUT_INTERPS = ("auto", "hold", "linear", "change-point")
 
 
+def interp_reading(interp: str, eff: float, interval_s: float) -> tuple[str, bool, str]:
+    """How to read a record between samples: (scan interpolation, whether to interpolate
+    between change points first, what was used and why), from the requested ``interp`` and the
+    record's effective resolution ``eff`` [s]. ``auto``: change-point when values change only
+    every 3 or more sampling intervals (a staircase), else linear."""
+    if interp not in INPUT_INTERPS:
+        raise DataError(f"interp={interp!r} is not known: use one of {INPUT_INTERPS}")
+    if interp in ("hold", "linear"):
+        return interp, False, f"{interp} (as requested)"
+    if interp == "auto":
+        if eff >= 3 * interval_s:
+            return "linear", True, (f"change-point (auto: values change every ~{eff:g} s >= 3 x "
+                                    f"the {interval_s:g} s interval)")
+        return "linear", False, (f"linear (auto: values change every ~{eff:g} s, "
+                                 f"< 3 x the {interval_s:g} s interval)")
+    return "linear", True, f"change-point (as requested; values change every ~{eff:g} s)"
+
+
 def input_for_scan(record: FrequencyRecord, interp: str = "auto") -> tuple[np.ndarray, str, str]:
     """(df [pu], scan interpolation for the simulator, what was used and why).
 
     ``hold`` / ``linear``: the samples as they are, held or linearly interpolated by the scan.
     ``change-point``: the samples linearly interpolated between change points here, then
-    ``linear`` in the scan. ``auto``: change-point when the effective resolution is at least 3
-    sampling intervals (a staircase), else linear.
+    ``linear`` in the scan. ``auto``: see :func:`interp_reading`.
     """
-    if interp not in INPUT_INTERPS:
-        raise DataError(f"interp={interp!r} is not known: use one of {INPUT_INTERPS}")
-    df = record.df
-    if interp in ("hold", "linear"):
-        return df, interp, f"{interp} (as requested)"
-    eff = effective_resolution_s(record.hz, record.interval_s)
-    if interp == "auto":
-        if eff >= 3 * record.interval_s:
-            why = (f"change-point (auto: values change every ~{eff:g} s >= 3 x the "
-                   f"{record.interval_s:g} s interval)")
-        else:
-            return df, "linear", (f"linear (auto: values change every ~{eff:g} s, "
-                                  f"< 3 x the {record.interval_s:g} s interval)")
-    else:
-        why = f"change-point (as requested; values change every ~{eff:g} s)"
-    return change_point_interpolate(df), "linear", why
+    eff = (effective_resolution_s(record.hz, record.interval_s)
+           if interp not in ("hold", "linear") else math.nan)
+    scan, cp, why = interp_reading(interp, eff, record.interval_s)
+    return (change_point_interpolate(record.df) if cp else record.df), scan, why
 
 
 # ============================================================================ spectra

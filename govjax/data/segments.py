@@ -19,8 +19,8 @@ from typing import Optional
 import numpy as np
 import pandas as pd
 
-from .records import (INPUT_INTERPS, DataError, FrequencyRecord, change_point_interpolate,
-                      effective_resolution_s)
+from .records import (DataError, FrequencyRecord, change_point_interpolate,
+                      effective_resolution_s, interp_reading, pooled_resolution_s)
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,18 +159,6 @@ def segments_of(rec) -> tuple:
     raise DataError(f"expected a FrequencyRecord or SegmentedRecord, got {type(rec).__name__}")
 
 
-def pooled_effective_resolution_s(rec) -> float:
-    """Median time between value changes over all segments together [s]."""
-    steps = []
-    for s in segments_of(rec):
-        ch = np.flatnonzero(np.diff(s.hz) != 0)
-        if ch.size >= 2:
-            steps.append(np.diff(ch))
-    if not steps:
-        return math.inf
-    return float(np.median(np.concatenate(steps)) * segments_of(rec)[0].interval_s)
-
-
 def inputs_for_scan(rec, interp: str = "auto"):
     """(list of df [pu] per segment, scan interpolation, what was used and why).
 
@@ -178,16 +166,10 @@ def inputs_for_scan(rec, interp: str = "auto"):
     effective resolution pooled over the segments), so that every segment gets the same
     treatment."""
     segs = segments_of(rec)
-    if interp not in INPUT_INTERPS:
-        raise DataError(f"interp={interp!r} is not known: use one of {INPUT_INTERPS}")
     iv = segs[0].interval_s
-    if interp in ("hold", "linear"):
-        return [s.df for s in segs], interp, f"{interp} (as requested)"
-    eff = pooled_effective_resolution_s(rec) if len(segs) > 1 else effective_resolution_s(
-        segs[0].hz, iv)
-    if interp == "auto" and eff < 3 * iv:
-        return [s.df for s in segs], "linear", (f"linear (auto: values change every ~{eff:g} s, "
-                                                f"< 3 x the {iv:g} s interval)")
-    why = (f"change-point (auto: values change every ~{eff:g} s >= 3 x the {iv:g} s interval)"
-           if interp == "auto" else f"change-point (as requested; values change every ~{eff:g} s)")
-    return [change_point_interpolate(s.df) for s in segs], "linear", why
+    eff = math.nan
+    if interp not in ("hold", "linear"):
+        eff = (pooled_resolution_s([s.hz for s in segs], iv) if len(segs) > 1
+               else effective_resolution_s(segs[0].hz, iv))
+    scan, cp, why = interp_reading(interp, eff, iv)
+    return [change_point_interpolate(s.df) if cp else s.df for s in segs], scan, why

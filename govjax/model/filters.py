@@ -3,9 +3,9 @@
 Each non-linear block has two modes, chosen by the *static* argument ``mode``:
 
 - ``"exact"``: the true, non-smooth block (what reproduces the paper);
-- ``"smooth"``: an algebraic (square-root based) relaxation with a ``temperature``
-  (pu, the width of the rounded corner) that tends to the exact block as the
-  temperature falls, and through which gradients flow, widths included.
+- ``"smooth"``: a piecewise-quadratic relaxation with a ``temperature`` T (pu: each corner
+  is rounded over [-T, T] and exact outside it) that tends to the exact block as T falls,
+  and through which gradients flow, widths included (docs/model.md section 7).
 
 The relaxations are built from one smooth ramp ``relu_T`` (see ``smooth_relu``).
 They are exact at zero width: a dead zone or play operator of width 0 is the identity in

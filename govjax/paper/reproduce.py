@@ -14,7 +14,8 @@ from typing import Optional
 import numpy as np
 
 from ..model.governor import GovernorParams
-from ..sim.scan import Numerics, result_dict, simulate
+from ..model.numerics import Numerics
+from ..sim.drivers import result_dict, simulate
 from . import formulas
 from . import tables as paper
 

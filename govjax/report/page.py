@@ -3,7 +3,7 @@
 :func:`build_report` writes either one self-contained HTML file (``report.html``, figures
 embedded) or Markdown with PNG files beside it (``report.md``), holding
 
-1. the data summary (:func:`govjax.data.readers.summary`: span, sampling, effective resolution,
+1. the data summary (:func:`govjax.data.inspect.summary`: span, sampling, effective resolution,
    unit, gaps and segments, cleaning, frequency statistics);
 2. Tables 3 and 4 recomputed on the record next to the paper's values, with their figures;
 3. the amplitude spectrum (paper Figure 9);
@@ -35,13 +35,13 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from .._json import jsonable
-from ..data import readers
+from ..data.inspect import summary as data_summary
 from ..data import records as _data
 from ..data.records import DataError
 from ..model.governor import GovernorParams
 from ..paper import reproduce
-from ..sim import scan as simulator
-from ..sim.segments import inputs_for_scan, segments_of
+from ..sim import drivers as simulator
+from ..data.segments import inputs_for_scan, segments_of
 from . import figures as plots
 from .tables import markdown as table_md
 from .text import cell
@@ -185,11 +185,11 @@ def _contents(rec, fig_path, figs, *, quick, progress, interp, pareto, numerics,
     bar = _Progress(4 + len(tables), progress)
     full_summary = None
     if quick:
-        full_summary = readers.summary(rec)
+        full_summary = data_summary(rec)
         if full_summary["span_s"] > QUICK_S:
             rec = rec.slice(0, QUICK_S)
     bar.step("data summary")
-    summ = readers.summary(rec)
+    summ = data_summary(rec)
     bar.done()
     segs = segments_of(rec)
     dfs, scan_interp, used = inputs_for_scan(rec, interp)

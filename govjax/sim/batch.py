@@ -42,7 +42,7 @@ from ..model.grid import GridParams
 from ..model.numerics import Numerics
 from . import engine as sm
 from . import indicators as mt
-from .simulate import SimResult, summarize, validate_inputs
+from .drivers import SimResult, summarize, validate_inputs
 
 AXIS = "batch"
 """The mesh axis name along which batches (of settings, or of time chunks) are sharded."""

@@ -3,7 +3,7 @@
 Its configuration (``make_config``), state (``initial_state``), one integration step
 (``_substep``), the bodies of one input interval (``_interval``, ``_interval_fast``) and the
 scan over a chunk of intervals (``run_chunk``). The drivers on top of it (``simulate``,
-``trace``, ``simulate_traced``) are in ``govjax.sim.simulate``.
+``trace``, ``simulate_traced``) are in ``govjax.sim.drivers``.
 
 Layout of the scan
 ------------------

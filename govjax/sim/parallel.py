@@ -45,7 +45,7 @@ from ..model.numerics import Numerics
 from . import engine as sm
 from . import indicators as mt
 from .batch import AXIS, _fetch, _put, _resolve_mesh
-from .simulate import SimResult, summarize, validate_inputs
+from .drivers import SimResult, summarize, validate_inputs
 
 DEFAULT_WARMUP_S = 900.0
 DEFAULT_CHUNKS = 64

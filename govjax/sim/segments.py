@@ -2,7 +2,7 @@
 segment by segment.
 
 :func:`simulate_segments` simulates each segment from steady state (all states zero, as
-:func:`govjax.sim.simulate.simulate` does for a whole record) and merges the indicators:
+:func:`govjax.sim.drivers.simulate` does for a whole record) and merges the indicators:
 movement distance, amount and raw distance are summed; the frequency moments (count, mean,
 standard deviation) of the closed loop and of the measured input are merged exactly, each
 segment weighted by its number of statistics samples. Segments shorter than
@@ -18,12 +18,11 @@ import numpy as np
 
 from .._json import jsonable
 from ..data.records import DataError
-from ..data.segments import (SegmentedRecord, inputs_for_scan,  # noqa: F401  (their old home)
-                             pooled_effective_resolution_s, segments_of)
+from ..data.segments import inputs_for_scan, segments_of
 from ..model.governor import GovernorParams
 from ..model.numerics import Numerics
 from .indicators import merge_mean_std
-from .simulate import SimResult, result_dict, simulate
+from .drivers import SimResult, result_dict, simulate
 
 MIN_SEGMENT_S = 60.0
 """Segments shorter than this [s] are not simulated by default: the start from steady state
@@ -35,7 +34,7 @@ M / D = 26 s)."""
 class SegmentsResult:
     """Merged indicators of a record simulated segment by segment.
 
-    ``total`` is a :class:`govjax.sim.simulate.SimResult` (sums and merged moments; its
+    ``total`` is a :class:`govjax.sim.drivers.SimResult` (sums and merged moments; its
     ``duration_s`` is the simulated time, gaps excluded); ``segments`` one dict per
     simulated segment (its start, length and indicators); ``skipped`` the segments left
     out (too short)."""
@@ -78,7 +77,7 @@ def simulate_segments(rec, params=None, *, interp: str = "auto", numerics=None,
     record); ``numerics``: :class:`govjax.model.numerics.Numerics` (its ``input_interp`` is
     replaced by the scan interpolation that ``interp`` calls for); ``inputs``: precomputed
     (dfs, scan_interp) from :func:`inputs_for_scan` to skip that step; ``kw`` go to
-    :func:`govjax.sim.simulate.simulate` (mech, grid, mode, temperature, open_loop,
+    :func:`govjax.sim.drivers.simulate` (mech, grid, mode, temperature, open_loop,
     closed_loop).
     """
     segs = segments_of(rec)

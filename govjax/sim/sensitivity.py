@@ -38,7 +38,7 @@ from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
 from ..model.numerics import Numerics
 from .engine import make_config
-from .simulate import simulate_traced, validate_inputs
+from .drivers import simulate_traced, validate_inputs
 
 WRT = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone")
 OUTPUTS = ("distance_pu", "freq_std_hz", "movements")

@@ -57,6 +57,31 @@ of one (a conservative count: a forward-mode tangent costs less than a second pr
 Modules, by concern: ``space`` (parameters, bounds, the parameterisation), ``constraints``
 (stability, response time, FCR), ``proxy`` (the vmapped smooth proxy and the exact batch),
 ``problem`` (a record and its runs, cost counted), ``optimiser`` (the constrained descent),
-``tune`` (the best setting under one bound). ``govjax.analysis.tune`` re-exports the public
-names.
+``tuner`` (the best setting under one bound). The package exports the public names.
 """
+
+from ...model.linear import linear_stability, response_time, spectral_radii, step_matrices
+from .constraints import (MIN_DECAY_RATE, REQ1_SLACK, Constraints, check_constraints,
+                                 constraint_values, stability_constraint, static_activation_loss)
+from .optimiser import (BIG, Linearised, OptResult, Spec, add_restoration,
+                               constrained_descent, optimise, per_member, project_to_box,
+                               projected_descent, scale_by_member)
+from .problem import (EXACT_BATCH, CostCounter, ExactRuns, Problem, ProxyRuns,
+                             surrogate_functions)
+from .proxy import Proxy, proxy_windows
+from .space import (DEFAULT_BOUNDS, DEFAULT_PARAMS, LOG_SCALE, SNAP_FRACTION, START_INSIDE,
+                           TUNABLE, UNITS, Space, parse_bounds, parse_params)
+from .tuner import InfeasibleError, describe, evaluate_on, split_holdout, tune
+
+__all__ = [
+    "linear_stability", "response_time", "spectral_radii", "step_matrices",
+    "MIN_DECAY_RATE", "REQ1_SLACK", "Constraints", "check_constraints", "constraint_values",
+    "stability_constraint", "static_activation_loss",
+    "BIG", "Linearised", "OptResult", "Spec", "add_restoration", "constrained_descent",
+    "optimise", "per_member", "project_to_box", "projected_descent", "scale_by_member",
+    "EXACT_BATCH", "CostCounter", "ExactRuns", "Problem", "ProxyRuns", "surrogate_functions",
+    "Proxy", "proxy_windows",
+    "DEFAULT_BOUNDS", "DEFAULT_PARAMS", "LOG_SCALE", "SNAP_FRACTION", "START_INSIDE", "TUNABLE",
+    "UNITS", "Space", "parse_bounds", "parse_params",
+    "InfeasibleError", "describe", "evaluate_on", "split_holdout", "tune",
+]

@@ -27,7 +27,8 @@ from ...model import governor as gv
 from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
 from ...model.linear import step_matrices
-from ...sim.scan import Numerics, make_config
+from ...model.numerics import Numerics
+from ...sim.engine import make_config
 from .constraints import Constraints, constraint_values
 from .proxy import Proxy, exact_batch, proxy_batch, proxy_windows
 from .space import Space, jnp_params

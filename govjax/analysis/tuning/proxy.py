@@ -17,7 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...model.governor import GovernorParams
-from ...sim.scan import simulate_traced
+from ...sim.drivers import simulate_traced
 
 @dataclass(frozen=True)
 class Proxy:

@@ -8,7 +8,7 @@ import pytest
 
 from govjax.cli import main
 
-from test_simulator import random_frequency
+from helpers import random_frequency
 
 
 @pytest.fixture(scope="module")

@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from govjax import cli
+from govjax import Numerics, cli
 
-from govjax.sim import scan as simulator
+from govjax.sim import drivers as simulator
 from govjax.data import DataError, FrequencyRecord, synthetic_nordic
 from govjax.data.readers import read_frequency
 from govjax.data.segments import SegmentedRecord, inputs_for_scan
@@ -36,7 +36,7 @@ def test_merge_moments_is_exact():
 
 
 def test_simulate_segments_sums_and_merges(two_parts):
-    nu = simulator.Numerics(threshold=1e-4)
+    nu = Numerics(threshold=1e-4)
     res = simulate_segments(two_parts, numerics=nu, interp="linear")
     parts = [simulator.simulate(s.df, numerics=nu) for s in two_parts.segments]
     t = res.total
@@ -93,7 +93,7 @@ def test_cli_simulate_and_reproduce_on_segments(gap_file, capsys):
     assert out["duration_s"] == pytest.approx(2999 + 2399)
     assert len(out["data"]["segments"]) == 2
     rec = read_frequency(gap_file)
-    parts = [simulator.simulate(s.df, numerics=simulator.Numerics(input_interp="linear"))
+    parts = [simulator.simulate(s.df, numerics=Numerics(input_interp="linear"))
              for s in rec.segments]
     assert out["distance_pu"] == pytest.approx(sum(p.distance_pu for p in parts), rel=1e-9)
     assert cli.main(["simulate", "--data", str(gap_file), "--allow-long-gaps", "--json",

@@ -13,7 +13,7 @@ import pytest
 from govjax import GovernorParams as P, Mechanics, Numerics
 
 from govjax.paper import formulas as F
-from govjax.analysis import tune as T
+from govjax.analysis import tuning as T
 from govjax.cli import main
 
 NU = Numerics(dt=0.05)

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from govjax import data
+from govjax import Numerics, data
 from govjax.data import DataError, FrequencyRecord, load_frequency
 
 T0 = pd.Timestamp("2015-01-01 00:00:00", tz="UTC")
@@ -489,12 +489,12 @@ def test_synthetic_drives_the_governor_like_the_week(shared_week):
     """Calibration check through the governor: the default governor's guide-vane distance over
     the synthetic week is within 10 % of the measured (change-point) week's (measured: 61.9 vs
     63.8 strokes, open loop, dt 0.01 s, GVO at 0.2 s)."""
-    from govjax.sim import scan as simulator
+    from govjax.sim import drivers as simulator
 
     out = []
     for rec in (shared_week, data.synthetic_nordic(days=7)):
         df, si, _ = data.input_for_scan(rec)
-        r = simulator.simulate(df, numerics=simulator.Numerics(input_interp=si),
+        r = simulator.simulate(df, numerics=Numerics(input_interp=si),
                                closed_loop=False)
         out.append(r.distance_pu)
     assert out[1] == pytest.approx(out[0], rel=0.10)

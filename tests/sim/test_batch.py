@@ -6,9 +6,9 @@ import pytest
 
 from govjax import GovernorParams, Numerics, simulate
 from govjax.sim import batch as bt
-from govjax.sim import scan as sm
+from govjax.sim import engine as sm
 
-from test_simulator import random_frequency
+from helpers import random_frequency
 
 SETTINGS = [
     GovernorParams(),

@@ -10,9 +10,9 @@ import govjax  # noqa: F401
 import jax
 from govjax import GovernorParams, Mechanics, Numerics
 from govjax.sim import engine as sm
-from govjax.sim import simulate as drv
+from govjax.sim import drivers as drv
 
-from test_simulator import random_frequency
+from helpers import random_frequency
 
 
 @pytest.fixture(scope="module")

@@ -15,10 +15,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from govjax.data import parse, readers
+from govjax.data import parse
+from govjax.data.inspect import summary
 from govjax.data import DataError, FrequencyRecord
 from govjax.data.readers import read_frequency
-from govjax.sim.segments import SegmentedRecord
+from govjax.data.segments import SegmentedRecord
 
 HEL = "Europe/Helsinki"
 
@@ -279,7 +280,7 @@ def test_time_of_day_only_is_one_day(tmp_path):
     rec = read_frequency(p)
     assert rec.start is None and rec.n == 180 and rec.report["no_date"]
     assert "one day" in rec.report["time_format"]
-    assert "one day" in readers.summary(rec)["no_date"]
+    assert "one day" in summary(rec)["no_date"]
     q = tmp_path / "wrap.csv"
     q.write_text("time,freq\n23:59:58,50\n23:59:59,50\n00:00:00,50\n")
     with pytest.raises(DataError, match="wrap past midnight"):
@@ -359,7 +360,7 @@ def test_inspect_summary_keys(tmp_path):
     hz = 50 + 0.12 * np.sin(2 * np.pi * np.arange(3600) / 67)
     keep = np.r_[0:1000, 1100:3600]
     p = _csv(tmp_path, t[keep].strftime("%Y-%m-%d %H:%M:%S"), np.round(hz[keep], 5))
-    s = readers.summary(read_frequency(p, max_gap_s=300))
+    s = summary(read_frequency(p, max_gap_s=300))
     for k in ("span_s", "sampling_s", "effective_resolution_s", "gaps", "mean_offset_hz",
               "std_hz", "minutes_outside_49_9_50_1", "dominant_period_s", "unit"):
         assert k in s, k
@@ -370,7 +371,7 @@ def test_inspect_summary_keys(tmp_path):
     assert s["minutes_outside_49_9_50_1"] == pytest.approx(frac * 60, rel=1e-9)
     assert s["mean_offset_hz"] == pytest.approx(50 - read_frequency(p).hz.mean())
     held = np.repeat(np.round(hz[::10], 4), 10)
-    s2 = readers.summary(read_frequency(_csv(tmp_path, t.strftime("%Y-%m-%d %H:%M:%S"), held,
+    s2 = summary(read_frequency(_csv(tmp_path, t.strftime("%Y-%m-%d %H:%M:%S"), held,
                                              "h.csv")))
     assert s2["effective_resolution_s"] == 10.0
     json.dumps(s, allow_nan=False)

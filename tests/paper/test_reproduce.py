@@ -16,7 +16,7 @@ import pytest
 from govjax import paper
 from govjax.data import input_for_scan
 from govjax.paper.reproduce import REPRODUCE_NUMERICS, reproduce_table
-from govjax.sim.scan import simulate
+from govjax.sim.drivers import simulate
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ import govjax
 from govjax import GovernorParams as P, Numerics
 from govjax.analysis import baselines as BL
 from govjax.analysis import pareto as PT
-from govjax.analysis import tune as T
+from govjax.analysis import tuning as T
 from govjax.cli import main
 from govjax.data import synthetic_nordic
 
@@ -207,15 +207,15 @@ def saved_figures(monkeypatch):
 
 
 def check_front_figure(fig, res):
-    """The figure draws the front's points in order, numbered, every paper setting labelled,
-    and each baseline's front as a step line."""
+    """The figure draws the front's points joined in order of distance, numbered as the result
+    lists them, every paper setting labelled, and each baseline's front as a step line."""
     ax = fig.axes[0]
     pts = res["points"]
     lines = {ln.get_label(): ln for ln in ax.lines}
     hv = res["hypervolume"]["values"]["gradient"]
     front_line = lines[f"gradient front ({len(pts)} points) (HV {hv:.3f})"]
     np.testing.assert_array_equal(front_line.get_xydata(),
-                                  [[p["distance_pu"], p["freq_std_hz"]] for p in pts])
+                                  sorted([p["distance_pu"], p["freq_std_hz"]] for p in pts))
     texts = [t.get_text() for t in ax.texts]
     assert texts[:len(pts)] == [str(i + 1) for i in range(len(pts))]
     assert sorted(texts[len(pts):]) == sorted(q["short"] for q in res["paper"])

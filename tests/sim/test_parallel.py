@@ -12,9 +12,9 @@ import pytest
 from govjax import GovernorParams, Numerics, simulate
 from govjax.sim.parallel import chunk_layout, simulate_time_parallel
 
-from test_simulator import random_frequency
+from helpers import random_frequency
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ import numpy as np
 from ...model import governor as gv
 from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
-from ...sim.scan import Numerics
+from ...model.numerics import Numerics
 from .constraints import Constraints, check_constraints
 from .optimiser import OptResult, Spec, optimise
 from .problem import Problem

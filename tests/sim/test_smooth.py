@@ -12,9 +12,10 @@ import govjax
 from govjax import GovernorParams, Numerics
 from govjax.model import filters
 from govjax.sim.sensitivity import WRT, gradients
-from govjax.sim.scan import make_config, simulate_traced
+from govjax.sim.engine import make_config
+from govjax.sim.drivers import simulate_traced
 
-from test_simulator import random_frequency
+from helpers import random_frequency
 
 ALL_ON = GovernorParams(kp=2.0, ki=10 / 12, tf=1.0, dead_zone=0.0001, floating_dead_zone=0.0002)
 

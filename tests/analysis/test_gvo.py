@@ -9,11 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from govjax import cli
+from govjax import GovernorParams, cli
 
 from govjax.analysis import gvo
+from govjax.data.gvo import read_gvo
 
-from govjax.sim import scan as simulator
+from govjax.sim import drivers as simulator
 from govjax.data import DataError, FrequencyRecord, synthetic_nordic
 from govjax.sim.indicators import movements_numpy
 
@@ -52,23 +53,23 @@ def _write_gvo(path, t, y_pu, percent=True, col="GVO [%]"):
 def test_read_gvo_units_and_gaps(tmp_path):
     t = pd.date_range(T0, periods=600, freq="200ms")
     y = 0.6 + 0.01 * np.sin(np.arange(600) / 20)
-    g = gvo.read_gvo(_write_gvo(tmp_path / "g.csv", t, y))
+    g = read_gvo(_write_gvo(tmp_path / "g.csv", t, y))
     assert g.report["unit"]["unit"] == "percent" and g.report["unit"]["how"] == "detected"
     np.testing.assert_allclose(g.y, y, atol=1e-8)
     assert g.interval_s == pytest.approx(0.2) and g.start == T0
-    g2 = gvo.read_gvo(_write_gvo(tmp_path / "p.csv", t, y, percent=False, col="opening"),
+    g2 = read_gvo(_write_gvo(tmp_path / "p.csv", t, y, percent=False, col="opening"),
                       unit="pu")
     np.testing.assert_allclose(g2.y, y, atol=1e-6)
-    g3 = gvo.read_gvo(_write_gvo(tmp_path / "mm.csv", t, y * 3.5, percent=False,
+    g3 = read_gvo(_write_gvo(tmp_path / "mm.csv", t, y * 3.5, percent=False,
                                  col="servo_mm"), stroke=350.0)
     np.testing.assert_allclose(g3.y, y / 100, atol=1e-8)
     keep = np.r_[0:200, 300:600]                               # a 20 s hole: two segments
-    gs = gvo.read_gvo(_write_gvo(tmp_path / "h.csv", t[keep], y[keep]))
+    gs = read_gvo(_write_gvo(tmp_path / "h.csv", t[keep], y[keep]))
     assert len(gs.segments) == 2
     a, d = gvo.movements(gs, 0.0)
     assert a == sum(movements_numpy(s.y)[0] for s in gs.segments)
     with pytest.raises(DataError, match="percent"):
-        gvo.read_gvo(tmp_path / "g.csv", unit="degrees")
+        read_gvo(tmp_path / "g.csv", unit="degrees")
 
 
 @pytest.fixture(scope="module")
@@ -92,14 +93,14 @@ def test_compare_recovers_its_own_simulation(measured_pair):
     fp, gp = measured_pair
     from govjax.data.readers import read_frequency
 
-    c = gvo.compare(gvo.read_gvo(gp), read_frequency(fp))
+    c = gvo.compare(read_gvo(gp), read_frequency(fp))
     assert c["correlation"] > 0.999
     assert c["rms_difference_pu"] < 0.02 * c["std_measured_pu"]
     assert c["warmup_s"] == pytest.approx(600.0)
     assert c["simulated"]["amount"] == pytest.approx(c["measured"]["amount"], rel=0.05)
     assert c["start"] == str(T0 + pd.Timedelta(seconds=1800))
-    other = gvo.compare(gvo.read_gvo(gp), read_frequency(fp),
-                        params=simulator.GovernorParams(floating_dead_zone=0.0002))
+    other = gvo.compare(read_gvo(gp), read_frequency(fp),
+                        params=GovernorParams(floating_dead_zone=0.0002))
     assert other["correlation"] < c["correlation"]
 
 
