@@ -121,7 +121,7 @@ def _as_dict(r) -> dict:
 def make_methods(df: np.ndarray, names=None) -> dict:
     """name -> (run() -> result, settings, steps per call, description)."""
     import govjax
-    from govjax.sim import simulate as sm
+    from govjax.sim import drivers as sm
     from govjax.sim.batch import simulate_batch
     from govjax.sim.parallel import simulate_time_parallel
     from govjax.sim.sensitivity import gradients
