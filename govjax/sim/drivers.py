@@ -20,7 +20,7 @@ from ..model.grid import GridParams
 from ..model.numerics import Numerics
 from . import indicators as mt
 from .engine import (F0, SimConfig, SimState, chunk_record, finalize, initial_state, make_config,
-                     record_chunk, run_chunk, run_chunk_jit, run_inputs)
+                     record_chunk, record_intervals, run_chunk, run_chunk_jit, run_inputs)
 
 
 def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: float) -> np.ndarray:
@@ -195,3 +195,34 @@ def result_dict(r: SimResult) -> dict:
                 raw_distance_pu=r.raw_distance_pu, freq_mean_offset_hz=r.freq_mean_offset_hz,
                 freq_std_hz=r.freq_std_hz, measured_mean_offset_hz=r.measured_mean_offset_hz,
                 measured_std_hz=r.measured_std_hz, duration_s=r.duration_s)
+
+
+def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
+                 numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
+                 mode: str = "exact", temperature=0.0) -> jnp.ndarray:
+    """The open-loop governor's GVO [pu of stroke] driven by the measured ``df`` [pu] (paper
+    Figure 4), sampled at the output step: sample j is the GVO at t = j * output_step [s] from
+    the record's start, (n - 1) * interval_s / output_step samples for n input samples.
+
+    For calibration against a measured GVO: a jit-compatible function of ``df``, ``params``,
+    ``mech`` and ``temperature``, differentiable (``jax.grad``, ``jvp``) with respect to the
+    settings and the actuator in smooth mode (and where defined in exact mode). It runs the
+    simulator's engine in record mode (the one scan, open loop only) and keeps every sample,
+    and reverse mode stores every integration step: meant for short records (hours), not for
+    the weeks that ``simulate`` accumulates.
+    """
+    if not _traced(df):
+        validate_inputs(df, GovernorParams(), Mechanics(), interval_s)
+    if not (_traced(params) or _traced(mech)):
+        validate_settings(params, mech)
+    cfg = replace(make_config(interval_s, numerics, mech, GridParams(), mode, True, False),
+                  record=True)
+    df = jnp.asarray(df, jnp.float64)
+    ri = run_inputs(params, cfg, temperature)
+    xs = (df[1:], jnp.ones(df.shape[0] - 1, bool))
+    _, outs = record_intervals(ri, cfg, initial_state(cfg, df[0]), xs)
+    return outs["y_open"].reshape(-1)
+
+
+def _traced(tree) -> bool:
+    return any(isinstance(v, jax.core.Tracer) for v in jax.tree_util.tree_leaves(tree))

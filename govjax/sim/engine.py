@@ -359,9 +359,15 @@ def run_chunk_batched(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
     return jax.lax.scan(partial(_body(cfg, False), ri, cfg), s, xs)[0]
 
 
+def record_intervals(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
+    """Scan over input intervals keeping the outputs of every output sample (``cfg.record``):
+    returns (state, {name: [intervals, n_out]}). Traceable (jit, grad)."""
+    return jax.lax.scan(partial(_interval, ri, cfg), s, xs)
+
+
 @partial(jax.jit, static_argnames=("cfg",))
 def record_chunk(ri, s, xs, cfg):
-    s, outs = jax.lax.scan(partial(_interval, ri, cfg), s, xs)
+    s, outs = record_intervals(ri, cfg, s, xs)
     return s, jax.tree_util.tree_map(lambda a: a.reshape(-1), outs)
 
 

@@ -12,7 +12,8 @@ import math
 def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                        floating_dead_zone=0.0, ty=0.25, by=0.00029, td=0.097, dt=0.01,
                        interval=1.0, output_step=0.2, interp="linear", threshold=0.0,
-                       K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True):
+                       K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True,
+                       record=False):
     n_sub = int(round(interval / dt))
     m = int(round(output_step / dt))
     a_y = math.exp(-dt / ty)
@@ -69,6 +70,7 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
     y_prev, direction, cur, count, dist = 0.0, 0, 0.0, 0, 0.0
     s1 = s2 = 0.0
     n_stat = 0
+    samples = []  # the open-loop GVO at every output sample (``record``)
     for i in range(len(df) - 1):
         f0, f1 = df[i], df[i + 1]
         s1 += 50 * f_cl
@@ -83,6 +85,8 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                 fn = f1 if j + 1 == n_sub else f0
             y = gov_step(gov, -fm, kp, ki, bp, a_f, dead_zone, floating_dead_zone)
             if j % m == 0:
+                if record:
+                    samples.append(y)
                 dy = y - y_prev
                 s = (1 if dy > 0 else -1) if abs(dy) > 1e-12 else 0
                 if s != 0 and s == direction:
@@ -109,4 +113,7 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
         dist += cur
     mean = s1 / n_stat
     std = math.sqrt(max(s2 / n_stat - mean * mean, 0.0))
-    return dict(distance_pu=dist, movements=count, freq_mean_offset_hz=-mean, freq_std_hz=std)
+    out = dict(distance_pu=dist, movements=count, freq_mean_offset_hz=-mean, freq_std_hz=std)
+    if record:
+        out["y_open"] = samples
+    return out
