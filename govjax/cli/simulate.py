@@ -19,6 +19,11 @@ def register(sub, common) -> None:
                         "floating_dead_zone) of the smooth objectives (needs --mode smooth)")
     g.add_argument("--grad-method", choices=["forward", "reverse"], default="forward",
                    help="forward mode (memory flat in the horizon; default) or checkpointed reverse")
+    g.add_argument("--wrt", default="kp,ki,tf,dead_zone,floating_dead_zone", metavar="NAMES",
+                   help="with --grad: what to differentiate with respect to, comma-separated: "
+                        "settings (kp, ki, bp, tf, dead_zone, floating_dead_zone) and the "
+                        "plant's constants (ty, by, td servo lag, backlash, delay; tw, k "
+                        "turbine; m, d grid); default the five settings")
     p.set_defaults(func=run)
 
 
@@ -55,7 +60,8 @@ def run(args):
         from ..sim import sensitivity
 
         g = sensitivity.gradients(df, p, interval_s=rec.interval_s, numerics=numerics,
-                                  temperature=args.temperature, method=args.grad_method)
+                                  temperature=args.temperature, method=args.grad_method,
+                                  wrt=_wrt(args.wrt, sensitivity.UNITS))
         res["grad"] = g["grad"]
         res["grad_units"] = g["units"]
         res["grad_method"] = g["method"]
@@ -76,3 +82,12 @@ def run(args):
             for o, gk in res["grad"].items() for k, v in gk.items())
     emit(args, res, text)
     return res
+
+
+def _wrt(text: str, known) -> tuple:
+    names = tuple(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+    bad = [n for n in names if n not in known]
+    if bad or not names:
+        raise CLIError(f"--wrt {text!r}: unknown names {bad}; choose from {', '.join(known)} "
+                       "(comma-separated, e.g. --wrt kp,ki,ty)")
+    return names

@@ -31,6 +31,7 @@ import jax.numpy as jnp
 from jax import lax
 
 from . import filters
+from .numerics import TD_MAX_S
 
 
 class GovernorParams(NamedTuple):
@@ -58,15 +59,16 @@ DEFAULT_SETTINGS = GovernorParams()
 
 
 class Mechanics(NamedTuple):
-    """Fixed mechanical properties of the actuator (docs/model.md section 2). Static: hashable
-    floats, part of a compiled scan's key."""
+    """Mechanical properties of the actuator (docs/model.md section 2). Traced: floats, or jnp
+    scalars inside a compiled run, so that gradients flow through them and a new value does
+    not recompile the scan."""
 
     ty: float = 0.25
     """T_y, servo-motor lag [s]; Table 1 "Lag": 0.25."""
     by: float = 0.00029
     """B_y, backlash total band width [pu of stroke]; Table 1: 0.00029."""
     td: float = 0.097
-    """T_d, pure delay [s]; Table 1: 0.097."""
+    """T_d, pure delay [s]; Table 1: 0.097. At most ``TD_MAX_S`` (``Numerics.max_delay``)."""
 
 
 def validate_settings(p: GovernorParams, mech: Mechanics | None = None) -> None:
@@ -97,44 +99,89 @@ def validate_settings(p: GovernorParams, mech: Mechanics | None = None) -> None:
             problems.append(f"by = {mech.by} must be >= 0 [pu]")
         if mech.td < 0:
             problems.append(f"td = {mech.td} must be >= 0 [s]")
+        for k, v in mech._asdict().items():
+            if not math.isfinite(float(v)):
+                problems.append(f"{k} = {v} is not a finite number")
     if problems:
         raise ValueError("invalid governor settings: " + "; ".join(problems))
 
 
 @dataclass(frozen=True)
 class StepConfig:
-    """Static constants of one integration step (hashable: part of the jit cache key)."""
+    """Static constants of one integration step (hashable: part of the jit cache key): the
+    step, the mode and the delay buffer's length. The actuator's constants are traced
+    (``Mechanics``, ``mech_coefficients``)."""
 
     dt: float
-    ty: float
-    by: float
-    delay_n: int
-    delay_frac: float
+    buffer_len: int
+    """Entries of the delay buffer z[k-L] .. z[k-1]: floor(max_delay / dt) + 1 (at least 2)."""
     mode: str = "exact"
 
     @staticmethod
-    def make(dt: float, mech: Mechanics = Mechanics(), mode: str = "exact") -> "StepConfig":
+    def make(dt: float, mech: "Mechanics | None" = None, mode: str = "exact",
+             max_delay: "float | None" = None) -> "StepConfig":
+        """The step dt [s] in ``mode``, its buffer holding ``max_delay`` [s] (default: the
+        delay of ``mech`` when an actuator is given, else ``TD_MAX_S``). An actuator given is
+        checked against the step (``check_mechanics``); its values are not kept."""
         filters.check_mode(mode)
         if not dt > 0:
             raise ValueError(f"integration step dt = {dt} must be > 0 s")
-        if dt > mech.ty / 2:
-            raise ValueError(
-                f"integration step dt = {dt} s is too coarse for the servo lag Ty = {mech.ty} s; "
-                f"use dt <= {mech.ty / 2} s (default 0.01 s)")
-        d = mech.td / dt
-        n = int(math.floor(d + 1e-9))
-        frac = max(d - n, 0.0)
-        if frac < 1e-9:
-            frac = 0.0
-        return StepConfig(float(dt), float(mech.ty), float(mech.by), n, float(frac), mode)
+        if max_delay is None:
+            max_delay = TD_MAX_S if mech is None else float(mech.td)
+        if not (math.isfinite(max_delay) and max_delay >= 0):
+            raise ValueError(f"the largest delay max_delay = {max_delay} must be >= 0 s")
+        n = int(math.floor(max_delay / dt + 1e-9))
+        cfg = StepConfig(float(dt), max(n + 1, 2), mode)
+        if mech is not None:
+            check_mechanics(mech, cfg)
+        return cfg
 
     @property
-    def lag_a(self) -> float:
-        return math.exp(-self.dt / self.ty)
+    def max_delay(self) -> float:
+        """The largest delay T_d [s] the buffer holds."""
+        return (self.buffer_len - 1) * self.dt
 
-    @property
-    def buffer_len(self) -> int:
-        return self.delay_n + 1
+
+def check_mechanics(mech: Mechanics, cfg: StepConfig) -> None:
+    """Raise ValueError for an actuator that the step ``cfg`` cannot simulate (concrete values
+    only: call it before tracing)."""
+    ty, td = float(mech.ty), float(mech.td)
+    if cfg.dt > ty / 2:
+        raise ValueError(
+            f"integration step dt = {cfg.dt} s is too coarse for the servo lag Ty = {ty} s; "
+            f"use dt <= {ty / 2} s (default 0.01 s)")
+    if math.floor(td / cfg.dt + 1e-9) > cfg.buffer_len - 1:
+        raise ValueError(
+            f"the delay Td = {td} s is longer than the delay buffer's {cfg.max_delay:g} s; "
+            f"raise the largest delay (Numerics.max_delay, default {TD_MAX_S} s) to at least "
+            f"{td} s")
+
+
+class MechCoeffs(NamedTuple):
+    """Per-run coefficients of the actuator (traced jnp scalars, shared by every governor of
+    the run: the plant has one actuator)."""
+
+    lag_a: jnp.ndarray       # exp(-dt / T_y)
+    ramp: jnp.ndarray        # the lag's response to a unit ramp after one step [s]
+    by: jnp.ndarray          # backlash width [pu]
+    delay_n: jnp.ndarray     # whole steps of the delay, floor(T_d / dt) (int32)
+    delay_frac: jnp.ndarray  # the fraction of a step, T_d / dt - n, in [0, 1)
+
+
+def mech_coefficients(mech: Mechanics, cfg: StepConfig) -> MechCoeffs:
+    """The actuator's coefficients for the step ``cfg``; traceable (jnp), differentiable in
+    T_y, B_y and T_d (d/dT_d moves the interpolation between the delay's two taps)."""
+    ty, by, td = (jnp.asarray(v, jnp.float64) for v in mech)
+    a = jnp.exp(-cfg.dt / ty)
+    d = td / cfg.dt
+    n = jnp.floor(lax.stop_gradient(d) + 1e-9)
+    frac = jnp.maximum(lax.stop_gradient(d) - n, 0.0)
+    frac = jnp.where(frac < 1e-9, 0.0, frac)
+    # the value above (whole steps snapped to frac = 0); the derivative d frac / d Td = 1 / dt
+    # everywhere, so that at a whole-step delay it is the interpolation's slope from above
+    frac = frac + (d - lax.stop_gradient(d))
+    n = jnp.clip(n, 0, cfg.buffer_len - 1).astype(jnp.int32)
+    return MechCoeffs(a, cfg.dt - ty * (1.0 - a), by, n, frac)
 
 
 class GovState(NamedTuple):
@@ -174,30 +221,35 @@ def filter_error(p: GovernorParams, c: GovCoeffs, s: GovState, e, cfg: StepConfi
     return fdz, filters.first_order(s.lin, fdz, c.a_f)
 
 
-def delay_output(buf, z_now, cfg: StepConfig):
-    """y[k] = (1 - frac) z[k-n] + frac z[k-n-1]; returns (y, new buffer)."""
-    z_n = buf[1] if cfg.delay_n >= 1 else z_now
-    y = (1.0 - cfg.delay_frac) * z_n + cfg.delay_frac * buf[0] if cfg.delay_frac else z_n
-    new_buf = jnp.concatenate([buf[1:], z_now[None]])
-    return y, new_buf
+def interpolate_delay(z_n, z_older, mc: MechCoeffs):
+    """y[k] = (1 - frac) z[k-n] + frac z[k-n-1] (docs/model.md section 4)."""
+    return (1.0 - mc.delay_frac) * z_n + mc.delay_frac * z_older
 
 
-def pi_lag_update(p: GovernorParams, integ, x, eps, cfg: StepConfig):
+def delay_output(buf, z_now, mc: MechCoeffs):
+    """The delayed GVO from the buffer z[k-L] .. z[k-1] and z[k]; returns (y, new buffer)."""
+    ext = jnp.concatenate([buf, z_now[None]])  # z[k-L] .. z[k]
+    ln = buf.shape[0]
+    z_n = lax.dynamic_index_in_dim(ext, ln - mc.delay_n, keepdims=False)
+    z_older = lax.dynamic_index_in_dim(ext, ln - 1 - mc.delay_n, keepdims=False)
+    return interpolate_delay(z_n, z_older, mc), ext[1:]
+
+
+def pi_lag_update(p: GovernorParams, integ, x, eps, cfg: StepConfig, mc: MechCoeffs):
     """Exact step of u = Kp eps + Ki int(eps) followed by the lag 1/(Ty s + 1), eps held."""
-    a = cfg.lag_a
-    ramp = cfg.dt - cfg.ty * (1.0 - a)  # lag response to a unit ramp after one step
-    x_new = a * x + (1.0 - a) * (p.kp * eps + p.ki * integ) + p.ki * eps * ramp
+    a = mc.lag_a
+    x_new = a * x + (1.0 - a) * (p.kp * eps + p.ki * integ) + p.ki * eps * mc.ramp
     return integ + eps * cfg.dt, x_new
 
 
 def governor_step(p: GovernorParams, c: GovCoeffs, s: GovState, e, cfg: StepConfig,
-                  temperature=0.0):
+                  mc: MechCoeffs, temperature=0.0):
     """One step of the governor driven by the error e = -df [pu]. Returns (state, y)."""
     fdz, ef = filter_error(p, c, s, e, cfg, temperature)
-    z = filters.play(s.z, s.x, cfg.by, cfg.mode, temperature)
-    y, buf = delay_output(s.buf, z, cfg)
+    z = filters.play(s.z, s.x, mc.by, cfg.mode, temperature)
+    y, buf = delay_output(s.buf, z, mc)
     eps = ef - p.bp * y
-    integ, x = pi_lag_update(p, s.integ, s.x, eps, cfg)
+    integ, x = pi_lag_update(p, s.integ, s.x, eps, cfg, mc)
     return GovState(ef, fdz, integ, x, z, buf), y
 
 
@@ -206,17 +258,19 @@ def governor_step(p: GovernorParams, c: GovCoeffs, s: GovState, e, cfg: StepConf
 # ``governor_step`` shifts the whole buffer every step. In a long XLA loop on CPU that shift
 # (and the copy XLA adds to keep the old buffer readable while the new one is written) costs
 # more than the rest of the governor. The functions below give the same y with the buffer as
-# a ring: step k writes z[k] over the oldest entry, at ``pos = k mod buffer_len``, and the two
-# taps that the next step needs, z[k+1-n-1] and z[k+1-n], are carried as scalars: the first
-# is this step's z[k-n], the second is read from the ring after the write, so XLA can update
-# the ring in place. The ring is oldest-first whenever k is a multiple of buffer_len.
+# a ring of length L: step k writes z[k] over the oldest entry, at ``pos = k mod L``, so that
+# z[k-j] sits at (pos - j) mod L. The two taps that the next step needs, z[k+1-n-1] and
+# z[k+1-n], are carried as scalars: the first is this step's z[k-n], the second is read from
+# the ring after the write, so XLA can update the ring in place. With n = 0 the tap z[k-n] is
+# the step's own z[k]. The ring is oldest-first whenever k is a multiple of L.
 
 
-def ring_taps(buf, pos, cfg: StepConfig):
-    """The taps (z[k-n-1], z[k-n]) of the ring ``buf`` whose oldest entry is at ``pos``."""
+def ring_taps(buf, pos, cfg: StepConfig, mc: MechCoeffs):
+    """The taps (z[k-n-1], z[k-n]) of the ring ``buf`` whose oldest entry is at ``pos``
+    (z[k-n] is meaningless for n = 0: the step uses its own z then)."""
     ln = cfg.buffer_len
-    return (lax.dynamic_index_in_dim(buf, pos % ln, keepdims=False),
-            lax.dynamic_index_in_dim(buf, (pos + 1) % ln, keepdims=False))
+    return (lax.dynamic_index_in_dim(buf, (pos + ln - 1 - mc.delay_n) % ln, keepdims=False),
+            lax.dynamic_index_in_dim(buf, (pos + ln - mc.delay_n) % ln, keepdims=False))
 
 
 def ring_to_ordered(buf, steps: int, cfg: StepConfig):
@@ -225,19 +279,21 @@ def ring_to_ordered(buf, steps: int, cfg: StepConfig):
     return jnp.roll(buf, -r, axis=0) if r else buf
 
 
-def governor_step_ring(p: GovernorParams, c: GovCoeffs, s: GovState, e, cfg: StepConfig, pos,
-                       taps, temperature=0.0):
+def governor_step_ring(p: GovernorParams, c: GovCoeffs, s: GovState, e, cfg: StepConfig,
+                       mc: MechCoeffs, pos, taps, temperature=0.0):
     """``governor_step`` with ``s.buf`` a ring, oldest entry at ``pos``.
 
-    Needs ``cfg.delay_n >= 1``. ``taps`` from ``ring_taps`` (or the previous step). Works on
-    stacked governors too (states [G], ``buf`` [L, G]). Returns (state, y, next taps).
+    ``taps`` from ``ring_taps`` (or the previous step). Works on stacked governors too (states
+    [G], ``buf`` [L, G]; the actuator's coefficients are shared). Returns (state, y, taps).
     """
     fdz, ef = filter_error(p, c, s, e, cfg, temperature)
-    z = filters.play(s.z, s.x, cfg.by, cfg.mode, temperature)
+    z = filters.play(s.z, s.x, mc.by, cfg.mode, temperature)
     old, z_n = taps
-    y = (1.0 - cfg.delay_frac) * z_n + cfg.delay_frac * old if cfg.delay_frac else z_n
+    z_n = jnp.where(mc.delay_n == 0, z, z_n)
+    y = interpolate_delay(z_n, old, mc)
     buf = lax.dynamic_update_index_in_dim(s.buf, z, pos, 0)
-    nxt = (z_n, lax.dynamic_index_in_dim(buf, (pos + 2) % cfg.buffer_len, keepdims=False))
+    ln = cfg.buffer_len
+    nxt = (z_n, lax.dynamic_index_in_dim(buf, (pos + 1 + ln - mc.delay_n) % ln, keepdims=False))
     eps = ef - p.bp * y
-    integ, x = pi_lag_update(p, s.integ, s.x, eps, cfg)
+    integ, x = pi_lag_update(p, s.integ, s.x, eps, cfg, mc)
     return GovState(ef, fdz, integ, x, z, buf), y, nxt

@@ -22,12 +22,15 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import jax.numpy as jnp
+
 from . import filters
 
 
 class GridParams(NamedTuple):
-    """Parameters of the plant and the grid (docs/model.md section 3). Static: hashable floats,
-    part of a compiled scan's key."""
+    """Parameters of the plant and the grid (docs/model.md section 3). Traced: floats, or jnp
+    scalars inside a compiled run, so that gradients flow through them and a new value does
+    not recompile the scan."""
 
     k: float = 0.4
     """K, plant scaling factor [pu]; Table 2: "10 x b_p" = 0.4 with the default b_p 0.04. Kept
@@ -45,21 +48,29 @@ class GridParams(NamedTuple):
 
 
 def validate_grid(g: GridParams) -> None:
-    bad = [f"{k} = {v} must be > 0" for k, v in g._asdict().items()
-           if not (math.isfinite(v) and v > 0)]
+    bad = [f"{k} = {float(v)} must be > 0" for k, v in g._asdict().items()
+           if not (math.isfinite(float(v)) and float(v) > 0)]
     if bad:
         raise ValueError("invalid grid parameters: " + "; ".join(bad))
 
 
 class GridCoeffs(NamedTuple):
-    a_plant: float  # exp(-dt / (0.5 Tw))
-    a_grid: float   # exp(-dt D / M)
-    a_pole: float   # exp(-dt / tp)
+    """Per-run coefficients (traced jnp scalars)."""
+
+    a_plant: jnp.ndarray  # exp(-dt / (0.5 Tw))
+    a_grid: jnp.ndarray   # exp(-dt D / M)
+    a_pole: jnp.ndarray   # exp(-dt / tp)
+
+
+def traced(g: GridParams) -> GridParams:
+    """``g`` with jnp float64 scalars (the form a compiled run takes)."""
+    return GridParams(*[jnp.asarray(v, jnp.float64) for v in g])
 
 
 def coefficients(g: GridParams, dt: float) -> GridCoeffs:
-    return GridCoeffs(math.exp(-dt / (0.5 * g.tw)), math.exp(-dt * g.d / g.m),
-                      math.exp(-dt / g.tp))
+    """The coefficients for the step dt [s]; traceable, differentiable in every parameter."""
+    g = traced(g)
+    return GridCoeffs(jnp.exp(-dt / (0.5 * g.tw)), jnp.exp(-dt * g.d / g.m), jnp.exp(-dt / g.tp))
 
 
 def plant_step(q, y, g: GridParams, c: GridCoeffs):

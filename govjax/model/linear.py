@@ -37,7 +37,8 @@ def step_matrices(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechani
     its reference governor do not enter). A_governor: the governor alone (droop loop), error 0.
     The smooth blocks at zero width are exactly the identity, so these are the linear model's.
     """
-    cfg = gv.StepConfig.make(dt, mech._replace(by=0.0), "smooth")
+    cfg = gv.StepConfig.make(dt, mech, "smooth")  # the shortest buffer that holds Td
+    mc = gv.mech_coefficients(mech._replace(by=0.0), cfg)
     p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
     p = p._replace(dead_zone=jnp.zeros(()), floating_dead_zone=jnp.zeros(()))
     c = gv.coefficients(p, cfg)
@@ -48,12 +49,12 @@ def step_matrices(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechani
         return gv.GovState(x[0], x[1], x[2], x[3], x[4], x[5:5 + nb])
 
     def governor(x):
-        gs, _ = gv.governor_step(p, c, unpack(x), jnp.zeros(()), cfg, 1e-6)
+        gs, _ = gv.governor_step(p, c, unpack(x), jnp.zeros(()), cfg, mc, 1e-6)
         return _state_vector(gs)
 
     def closed(x):
-        gs, q, df, _ = closed_loop_step(p, c, unpack(x), x[5 + nb], x[6 + nb], 0.0, cfg, grid,
-                                        gc, 1e-6)
+        gs, q, df, _ = closed_loop_step(p, c, unpack(x), x[5 + nb], x[6 + nb], 0.0, cfg, mc,
+                                        grid, gc, 1e-6)
         return _state_vector(gs, q, df)
 
     return (jax.jacfwd(closed)(jnp.zeros(7 + nb)), jax.jacfwd(governor)(jnp.zeros(5 + nb)))

@@ -38,10 +38,11 @@ def grid_inverse_step(q_ref, w_f, y_ref, df_now, df_next, g: gr.GridParams, c: g
 
 
 def closed_loop_step(p: gv.GovernorParams, gc: gv.GovCoeffs, s: gv.GovState, q, df, dpl,
-                     cfg: gv.StepConfig, g: gr.GridParams, c: gr.GridCoeffs, temperature=0.0):
+                     cfg: gv.StepConfig, mc: gv.MechCoeffs, g: gr.GridParams, c: gr.GridCoeffs,
+                     temperature=0.0):
     """Governor under study on e = -df, its plant, and the grid driven by dP_L.
 
     Returns (governor state, plant lag state, df[k+1], GVO y[k])."""
-    s, y = gv.governor_step(p, gc, s, -df, cfg, temperature)
+    s, y = gv.governor_step(p, gc, s, -df, cfg, mc, temperature)
     q, df = plant_grid_step(q, df, y, dpl, g, c)
     return s, q, df, y

@@ -8,6 +8,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+TD_MAX_S = 1.0
+"""The largest actuator delay T_d [s] the simulator's delay buffer holds by default (ten times
+Table 1's 0.097 s). The buffer's length is static (it fixes the compiled scan's shapes); the
+delay's value is traced. ``Numerics.max_delay`` raises it for a longer delay."""
+
 STOP_TOL = 1e-12
 """A GVO step of at most this [pu of stroke] between output samples is a stop, which ends a
 movement (docs/model.md section 6)."""
@@ -27,6 +32,9 @@ class Numerics:
     """Movements shorter than this [pu of stroke] are noise, left out of amount and distance."""
     stop_tol: float = STOP_TOL
     """A GVO step of at most this [pu] is a stop, which ends a movement."""
+    max_delay: float = TD_MAX_S
+    """The largest actuator delay T_d the delay buffer holds [s] (``TD_MAX_S``): the
+    buffer's length is static, the delay's value traced. Raise it for a longer delay."""
     chunk_intervals: int = 3600
     """Input intervals per compiled call (progress granularity; 1 h of 1 s data)."""
 

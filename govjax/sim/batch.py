@@ -122,28 +122,29 @@ def _compiled(cfg: sm.SimConfig, mesh: Optional[Mesh]):
     ax = state_axes(cfg)
     p_ax = GovernorParams(*([0] * len(GovernorParams._fields)))
 
-    def init_one(p, df0):
-        return sm.initial_state(cfg, df0)
+    def init_one(p, df0, consts):
+        return sm.initial_state(cfg, df0, consts[1])
 
-    def chunk_one(p, temperature, s, xs):
-        ri = sm.run_inputs(p, cfg, temperature)
+    def chunk_one(p, temperature, s, xs, consts):
+        mech, grid, reference = consts
+        ri = sm.run_inputs(p, cfg, temperature, mech=mech, grid=grid, reference=reference)
         return sm.run_chunk_batched(ri, cfg, s, xs)
 
     def summary_one(s):
         s = sm.finalize(cfg, s)
         return summarize(cfg, s, 0.0)._replace(duration_s=jnp.float64(0.0))
 
-    init = jax.vmap(init_one, in_axes=(p_ax, None), out_axes=ax)
-    chunk = jax.vmap(chunk_one, in_axes=(p_ax, None, ax, None), out_axes=ax)
+    init = jax.vmap(init_one, in_axes=(p_ax, None, None), out_axes=ax)
+    chunk = jax.vmap(chunk_one, in_axes=(p_ax, None, ax, None, None), out_axes=ax)
     summary = jax.vmap(summary_one, in_axes=(ax,))
     if mesh is None:
         return jax.jit(init), jax.jit(chunk), jax.jit(summary)
-    s_sh = _shardings(ax, sm.initial_state(cfg, 0.0), mesh)
+    s_sh = _shardings(ax, sm.initial_state(cfg, 0.0, GridParams()), mesh)
     p_sh = _param_shardings(mesh)
     rep = NamedSharding(mesh, PartitionSpec())
     out_sh = NamedSharding(mesh, PartitionSpec(AXIS))
-    return (jax.jit(init, in_shardings=(p_sh, rep), out_shardings=s_sh),
-            jax.jit(chunk, in_shardings=(p_sh, rep, s_sh, (rep, rep)), out_shardings=s_sh),
+    return (jax.jit(init, in_shardings=(p_sh, rep, rep), out_shardings=s_sh),
+            jax.jit(chunk, in_shardings=(p_sh, rep, s_sh, (rep, rep), rep), out_shardings=s_sh),
             jax.jit(summary, in_shardings=(s_sh,), out_shardings=out_sh))
 
 
@@ -173,19 +174,22 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
                    mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
                    mode: str = "exact", temperature: float = 0.0, open_loop: bool = True,
                    closed_loop: bool = True, batch_size: int = DEFAULT_BATCH, devices=None,
-                   progress: bool = False) -> SimResult:
+                   progress: bool = False,
+                   reference: GovernorParams = GovernorParams()) -> SimResult:
     """Indicators of many settings over one record ``df`` [pu], every ``interval_s``.
 
     ``settings``: see ``stack_settings``. Returns a ``SimResult`` whose indicator fields are
     NumPy arrays [n_settings] (``measured_*`` are the record's, the same for all), equal to
     ``simulate`` run setting by setting (tests: to 1e-12). ``batch_size`` settings run per
     compiled call; ``devices`` (default all of ``jax.devices()``, or a list, or a
-    ``jax.sharding.Mesh`` with the one axis ``"batch"``) share each batch.
+    ``jax.sharding.Mesh`` with the one axis ``"batch"``) share each batch. ``mech``, ``grid``
+    and ``reference`` (the settings in service) are shared by all settings, and traced.
     """
     p_all = stack_settings(settings)
     df = validate_inputs(df, p_all, mech, interval_s)
     nxt, valid = sm.chunk_record(df, numerics.chunk_intervals)
-    cfg = sm.make_config(interval_s, numerics, mech, grid, mode, open_loop, closed_loop)
+    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop)
+    sm.run_inputs(GovernorParams(), cfg, mech=mech, grid=grid, reference=reference)  # checks
     mesh = _resolve_mesh(devices)
     n_dev = 1 if mesh is None else mesh.devices.size
     if batch_size < 1:
@@ -201,6 +205,7 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
     p_sh = _param_shardings(mesh)
     temp = _put(np.float64(temperature), rep)
     df0 = _put(np.float64(df[0]), rep)
+    consts = jax.tree_util.tree_map(lambda v: _put(np.float64(v), rep), (mech, grid, reference))
     it = range(n_batches * nxt.shape[0])
     bar = None
     if progress:
@@ -212,10 +217,10 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
         pb = GovernorParams(*[c[b * bs:(b + 1) * bs] for c in p_pad])
         pb = GovernorParams(*[_put(c, None if p_sh is None else getattr(p_sh, k))
                               for k, c in zip(GovernorParams._fields, pb)])
-        s = init(pb, df0)
+        s = init(pb, df0, consts)
         for i in range(nxt.shape[0]):
             # one chunk of input at a time (28 kB for 1 h of 1 s data): no copy of the record
-            s = chunk(pb, temp, s, (_put(nxt[i], rep), _put(valid[i], rep)))
+            s = chunk(pb, temp, s, (_put(nxt[i], rep), _put(valid[i], rep)), consts)
             if bar is not None:
                 bar.update(1)
         outs.append(summary(s))

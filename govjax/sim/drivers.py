@@ -100,12 +100,14 @@ def _advance(ri, cfg, s, nxt, valid, progress=False, desc="simulating"):
 def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
              numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
              grid: GridParams = GridParams(), mode: str = "exact", temperature: float = 0.0,
-             open_loop: bool = True, closed_loop: bool = True,
-             progress: bool = False) -> SimResult:
+             open_loop: bool = True, closed_loop: bool = True, progress: bool = False,
+             reference: GovernorParams = GovernorParams()) -> SimResult:
     """Simulate one setting over a record of frequency deviations ``df`` [pu], every ``interval_s``.
 
     Returns the movement indicators of the open-loop governor and the statistics of the
-    closed-loop frequency (both accumulated inside the scan).
+    closed-loop frequency (both accumulated inside the scan). ``reference``: the settings in
+    service when ``df`` was measured (the grid inverse's reference governor; default Table 1).
+    ``mech`` and ``grid`` are traced: a new value does not recompile.
 
     >>> import numpy as np, govjax
     >>> t = np.arange(601.0)
@@ -115,9 +117,9 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
     True
     """
     df, (nxt, valid) = _prepare(df, interval_s, numerics, params, mech)
-    cfg = make_config(interval_s, numerics, mech, grid, mode, open_loop, closed_loop)
-    ri = run_inputs(params, cfg, temperature)
-    s = _advance(ri, cfg, initial_state(cfg, df[0]), nxt, valid, progress)
+    cfg = make_config(interval_s, numerics, mode, open_loop, closed_loop)
+    ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
+    s = _advance(ri, cfg, initial_state(cfg, df[0], grid), nxt, valid, progress)
     s = finalize(cfg, s)
     return jax.tree_util.tree_map(
         lambda v: float(v) if isinstance(v, jax.Array) else v,
@@ -127,13 +129,14 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
 def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0,
           duration_s: float = 3600.0, interval_s: float = 1.0, numerics: Numerics = Numerics(),
           mech: Mechanics = Mechanics(), grid: GridParams = GridParams(), mode: str = "exact",
-          temperature: float = 0.0) -> dict:
+          temperature: float = 0.0, reference: GovernorParams = GovernorParams()) -> dict:
     """Time series at the output step over a window (e.g. an hour, paper Figures 4 and 8).
 
     The record is simulated from its start (so the window starts from the true state); only
     the window's samples are stored. Returns numpy arrays: ``t_s`` (from the record's start),
     ``f_meas_hz``, ``y_open`` (GVO driven by the measured frequency), ``y_ref`` (defaults),
-    ``y_cl`` and ``f_cl_hz`` (closed loop) and ``dpl`` (load disturbance, pu).
+    ``y_cl`` and ``f_cl_hz`` (closed loop) and ``dpl`` (load disturbance, pu). ``y_ref`` is the
+    reference governor's (``reference``, the settings in service).
     """
     df = validate_inputs(df, params, mech, interval_s)
     i0 = int(round(start_s / interval_s))
@@ -141,9 +144,9 @@ def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0
     if i0 < 0 or n_win < 1 or i0 + n_win >= df.size:
         raise ValueError(f"window {start_s} s + {duration_s} s is outside the record "
                          f"(0 to {(df.size - 1) * interval_s} s)")
-    cfg = make_config(interval_s, numerics, mech, grid, mode, True, True)
-    ri = run_inputs(params, cfg, temperature)
-    s = initial_state(cfg, df[0])
+    cfg = make_config(interval_s, numerics, mode, True, True)
+    ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
+    s = initial_state(cfg, df[0], grid)
     if i0 > 0:
         _, (nxt, valid) = _prepare(df[: i0 + 1], interval_s, numerics)
         s = _advance(ri, cfg, s, nxt, valid)
@@ -159,8 +162,11 @@ def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0
 
 
 def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0, *,
-                    chunk_intervals: int = 3600, checkpoint: bool = False) -> SimResult:
-    """Whole-run simulation as one traceable function (jit, grad, jvp, vmap over params).
+                    chunk_intervals: int = 3600, checkpoint: bool = False,
+                    mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
+                    reference: GovernorParams = GovernorParams()) -> SimResult:
+    """Whole-run simulation as one traceable function (jit, grad, jvp, vmap over params and
+    over the traced constants ``mech``, ``grid`` and ``reference``, as in ``simulate``).
 
     The record is reshaped to [n_chunks, chunk] and scanned chunk by chunk; with
     ``checkpoint=True`` each chunk is rematerialised in reverse mode, so memory grows with
@@ -173,7 +179,7 @@ def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0,
     pad = n_chunks * chunk - n
     nxt = jnp.concatenate([df[1:], jnp.full((pad,), df[-1])]).reshape(n_chunks, chunk)
     valid = jnp.concatenate([jnp.ones(n, bool), jnp.zeros(pad, bool)]).reshape(n_chunks, chunk)
-    ri = run_inputs(params, cfg, temperature)
+    ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
 
     body = partial(run_chunk, ri, cfg, checkpoint_intervals=checkpoint)
     if checkpoint:
@@ -185,7 +191,7 @@ def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0,
     def outer(s, xs):
         return body(s, xs), None
 
-    s, _ = jax.lax.scan(outer, initial_state(cfg, df[0]), (nxt, valid))
+    s, _ = jax.lax.scan(outer, initial_state(cfg, df[0], ri.grid), (nxt, valid))
     s = finalize(cfg, s)
     return summarize(cfg, s, n * cfg.n_sub * cfg.step.dt)
 
@@ -202,7 +208,8 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
                  mode: str = "exact", temperature=0.0) -> jnp.ndarray:
     """The open-loop governor's GVO [pu of stroke] driven by the measured ``df`` [pu] (paper
     Figure 4), sampled at the output step: sample j is the GVO at t = j * output_step [s] from
-    the record's start, (n - 1) * interval_s / output_step samples for n input samples.
+    the record's start, (n - 1) * interval_s / output_step samples for n input samples. No
+    grid: the governor under study alone, in open loop.
 
     For calibration against a measured GVO: a jit-compatible function of ``df``, ``params``,
     ``mech`` and ``temperature``, differentiable (``jax.grad``, ``jvp``) with respect to the
@@ -215,12 +222,13 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
         validate_inputs(df, GovernorParams(), Mechanics(), interval_s)
     if not (_traced(params) or _traced(mech)):
         validate_settings(params, mech)
-    cfg = replace(make_config(interval_s, numerics, mech, GridParams(), mode, True, False),
-                  record=True)
+    cfg = replace(make_config(interval_s, numerics, mode, True, False), record=True)
     df = jnp.asarray(df, jnp.float64)
-    ri = run_inputs(params, cfg, temperature)
+    ri = run_inputs(params, cfg, temperature, mech=mech)
     xs = (df[1:], jnp.ones(df.shape[0] - 1, bool))
-    _, outs = record_intervals(ri, cfg, initial_state(cfg, df[0]), xs)
+    # one carry per interval is kept for reverse mode (each interval recomputed)
+    _, outs = record_intervals(ri, cfg, initial_state(cfg, df[0], ri.grid), xs,
+                               checkpoint=True)
     return outs["y_open"].reshape(-1)
 
 

@@ -19,10 +19,17 @@ Two systems can run in the same scan (static switches):
 - ``open_loop``: the governor under study driven by the measured frequency; its GVO, sampled
   at the output step, feeds the movement indicators (paper: the GV columns of Tables 3-4);
 - ``closed_loop``: the Nordic power system. The grid inverse runs a reference governor
-  (default settings, Table 1, no filter) on the measured frequency to get the load
+  (the settings in service when the frequency was measured: by default Table 1's, no filter;
+  the same actuator and plant as the governor under study) on the measured frequency to get the load
   disturbance dP_L on the fly, and the closed loop (governor under study, plant, grid) turns
   dP_L into the frequency the settings would have produced. Its mean and standard deviation are
   accumulated at the input samples (every 1 s for 1 s data).
+
+What is static (``SimConfig``, part of the compiled function's key): the integration step, the
+mode, the output step, the input interpolation, which systems run, and the delay buffer's
+length (from ``Numerics.max_delay``). The settings, the reference settings, the actuator
+(``Mechanics``) and the plant and grid (``GridParams``) are traced (``RunInputs``): new values
+do not recompile, and gradients flow through them.
 
 Nothing of length of the record is stored: every indicator is accumulated in the carry.
 
@@ -33,7 +40,7 @@ For gradients and batched sweeps the same chunk body runs inside one ``lax.scan`
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import partial
 from typing import Any, NamedTuple, Optional
 
@@ -65,8 +72,8 @@ class SimConfig:
     """Static configuration of one compiled scan."""
 
     step: gv.StepConfig
-    ref_step: gv.StepConfig
-    grid: GridParams
+    """The step of every governor of the scan; in smooth mode the reference governor is
+    smooth too, so that the closed loop is differentiable in the actuator's constants."""
     n_sub: int
     m_out: int
     interp: str
@@ -92,15 +99,15 @@ def _ratio(a: float, b: float, what: str) -> int:
     return n
 
 
-def make_config(interval_s: float, numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
-                grid: GridParams = GridParams(), mode: str = "exact", open_loop: bool = True,
-                closed_loop: bool = True) -> SimConfig:
+def make_config(interval_s: float, numerics: Numerics = Numerics(), mode: str = "exact",
+                open_loop: bool = True, closed_loop: bool = True) -> SimConfig:
     """The static configuration of a scan over a record sampled every ``interval_s`` [s];
-    raises ValueError for numerics that do not fit together."""
+    raises ValueError for numerics that do not fit together. The plant's constants are not
+    part of it: they go to ``run_inputs``."""
     if numerics.input_interp not in INTERPS:
         raise ValueError(f"input_interp must be one of {INTERPS} in the scan "
                          f"(change-point is applied when loading), got {numerics.input_interp!r}")
-    step = gv.StepConfig.make(numerics.dt, mech, mode)
+    step = gv.StepConfig.make(numerics.dt, None, mode, numerics.max_delay)
     n_sub = _ratio(interval_s, numerics.dt,
                    f"the input interval {interval_s} s must be a whole number of integration "
                    f"steps dt = {numerics.dt} s")
@@ -112,14 +119,13 @@ def make_config(interval_s: float, numerics: Numerics = Numerics(), mech: Mechan
                          f"{interval_s} s (e.g. 0.1, 0.2, 0.5 or 1 s for 1 s data)")
     if numerics.threshold < 0:
         raise ValueError(f"threshold = {numerics.threshold} must be >= 0 pu")
-    gr.validate_grid(grid)
-    return SimConfig(step, replace(step, mode="exact"), grid, n_sub, m_out, numerics.input_interp,
+    return SimConfig(step, n_sub, m_out, numerics.input_interp,
                      mt.indicators_for(mode, numerics.threshold, numerics.stop_tol), open_loop,
                      closed_loop)
 
 
 class ClosedLoop(NamedTuple):
-    ref: gv.GovState       # reference governor (defaults) on the measured frequency
+    ref: gv.GovState       # reference governor (in-service settings) on the measured frequency
     q_ref: jnp.ndarray     # its plant's lag state
     w_f: jnp.ndarray       # grid inverse's pole state
     gov: gv.GovState       # governor under study inside the loop
@@ -136,13 +142,15 @@ class SimState(NamedTuple):
     meas: mt.Moments             # measured frequency deviation [Hz]
 
 
-def initial_state(cfg: SimConfig, df0) -> SimState:
+def initial_state(cfg: SimConfig, df0, grid: GridParams) -> SimState:
+    """Steady state at the record's first sample df0 [pu] (``grid``: its damping D sets the
+    grid inverse's initial net power)."""
     df0 = jnp.asarray(df0, jnp.float64)
     z = jnp.zeros((), jnp.float64)
     loop = None
     if cfg.closed_loop:
         # the pole of the grid inverse starts at the net power that holds df0 steady
-        loop = ClosedLoop(gv.initial_state(cfg.ref_step), z, cfg.grid.d * df0,
+        loop = ClosedLoop(gv.initial_state(cfg.step), z, grid.d * df0,
                           gv.initial_state(cfg.step), z, df0)
     return SimState(
         df0,
@@ -155,38 +163,65 @@ def initial_state(cfg: SimConfig, df0) -> SimState:
 
 
 class RunInputs(NamedTuple):
-    """Per-run traced constants: settings and their derived coefficients."""
+    """Per-run traced constants: settings, reference settings, actuator, plant and grid, and
+    their derived coefficients (jnp float64 scalars)."""
 
     p: GovernorParams
     c: gv.GovCoeffs
+    ref: GovernorParams
     ref_c: gv.GovCoeffs
+    mc: gv.MechCoeffs
+    grid: GridParams
+    gc: gr.GridCoeffs
     temperature: Any
 
 
-def run_inputs(p: GovernorParams, cfg: SimConfig, temperature=0.0) -> RunInputs:
+def _traced(tree) -> bool:
+    return any(isinstance(v, jax.core.Tracer) for v in jax.tree_util.tree_leaves(tree))
+
+
+def run_inputs(p: GovernorParams, cfg: SimConfig, temperature=0.0, *,
+               mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
+               reference: GovernorParams = GovernorParams()) -> RunInputs:
+    """The traced inputs of a run: ``p`` the settings under study, ``reference`` the settings
+    of the grid inverse's reference governor, ``mech`` the actuator and ``grid`` the plant and
+    grid. Concrete constants are checked here (ValueError naming the problem)."""
+    if not _traced((mech, grid)):
+        gv.check_mechanics(mech, cfg.step)
+        gv.validate_settings(GovernorParams(), mech)
+        gr.validate_grid(grid)
+    if not _traced(reference):
+        try:
+            gv.validate_settings(reference)
+        except ValueError as e:
+            raise ValueError(f"reference governor: {e}") from None
     p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
-    ref = GovernorParams()
-    return RunInputs(p, gv.coefficients(p, cfg.step), gv.coefficients(ref, cfg.ref_step),
-                     jnp.asarray(temperature, jnp.float64))
+    ref = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in reference])
+    mech = Mechanics(*[jnp.asarray(v, jnp.float64) for v in mech])
+    grid = gr.traced(grid)
+    return RunInputs(p, gv.coefficients(p, cfg.step), ref, gv.coefficients(ref, cfg.step),
+                     gv.mech_coefficients(mech, cfg.step), grid,
+                     gr.coefficients(grid, cfg.step.dt), jnp.asarray(temperature, jnp.float64))
 
 
-def _substep(ri: RunInputs, cfg: SimConfig, gc: gr.GridCoeffs, s: SimState, df_meas, df_next,
-             sample_out: bool, valid):
+def _substep(ri: RunInputs, cfg: SimConfig, s: SimState, df_meas, df_next, sample_out: bool,
+             valid):
     """One integration step of every system in the scan. Returns (state, recorded outputs)."""
     open_, mov, loop = s.open, s.mov, s.loop
     out = {"df_meas": df_meas} if (sample_out and cfg.record) else None
     if cfg.open_loop:
-        open_, y = gv.governor_step(ri.p, ri.c, open_, -df_meas, cfg.step, ri.temperature)
+        open_, y = gv.governor_step(ri.p, ri.c, open_, -df_meas, cfg.step, ri.mc, ri.temperature)
         if sample_out:
             mov = cfg.indicators.step(mov, y, valid, ri.temperature)
         if out is not None:
             out["y_open"] = y
     if cfg.closed_loop:
-        ref, y_ref = gv.governor_step(GovernorParams(), ri.ref_c, loop.ref, -df_meas, cfg.ref_step)
+        ref, y_ref = gv.governor_step(ri.ref, ri.ref_c, loop.ref, -df_meas, cfg.step, ri.mc,
+                                      ri.temperature)
         q_ref, w_f, dpl = grid_inverse_step(loop.q_ref, loop.w_f, y_ref, df_meas, df_next,
-                                            cfg.grid, gc)
+                                            ri.grid, ri.gc)
         gov, q, df, y_cl = closed_loop_step(ri.p, ri.c, loop.gov, loop.q, loop.df, dpl, cfg.step,
-                                            cfg.grid, gc, ri.temperature)
+                                            ri.mc, ri.grid, ri.gc, ri.temperature)
         if out is not None:
             out.update(y_ref=y_ref, y_cl=y_cl, df_cl=loop.df, dpl=dpl)
         loop = ClosedLoop(ref, q_ref, w_f, gov, q, df)
@@ -215,10 +250,9 @@ def _interval_start(cfg: SimConfig, s: SimState, xs):
 def _interval(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
     """All integration steps of one input interval [t_i, t_{i+1})."""
     s, f1, valid, value = _interval_start(cfg, s, xs)
-    gc = gr.coefficients(cfg.grid, cfg.step.dt)
 
     def step(s, jj, sample):
-        return _substep(ri, cfg, gc, s, value(jj), value(jj + 1), sample, valid)
+        return _substep(ri, cfg, s, value(jj), value(jj + 1), sample, valid)
 
     def block(s, b):
         # m_out steps; the first is an output sample, the others an inner scan
@@ -242,16 +276,12 @@ def _unstack(stacked, n):
 
 
 def _lane_groups(cfg: SimConfig, stacked: bool):
-    """Which governors ('open', 'ref', 'gov', as present) share one stacked state.
-
-    In smooth mode the reference governor stays exact (it does not depend on the settings),
-    so it is a group of its own."""
+    """Which governors ('open', 'ref', 'gov', as present) share one stacked state: all of
+    them, or (not ``stacked``) each its own."""
     lanes = (("open",) if cfg.open_loop else ()) + (("ref", "gov") if cfg.closed_loop else ())
     if not stacked:
         return tuple((n,) for n in lanes)
-    if cfg.step.mode == "exact" or not cfg.closed_loop:
-        return (lanes,)
-    return tuple(g for g in (tuple(n for n in lanes if n != "ref"), ("ref",)) if g)
+    return (lanes,)
 
 
 def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool = True):
@@ -274,19 +304,17 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
     both give the same indicators, in exact and in smooth mode.
     """
     s, f1, valid, value = _interval_start(cfg, s, xs)
-    gc = gr.coefficients(cfg.grid, cfg.step.dt)
     n = cfg.n_sub
     ln = cfg.step.buffer_len
-    ring = cfg.step.delay_n >= 1
     groups = _lane_groups(cfg, stacked)
-    ref_p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in GovernorParams()])
+    ref_p = ri.ref
     state = {"open": s.open, "ref": s.loop.ref if cfg.closed_loop else None,
              "gov": s.loop.gov if cfg.closed_loop else None}
     par = {"open": (ri.p, ri.c), "ref": (ref_p, ri.ref_c), "gov": (ri.p, ri.c)}
     gs = tuple(_stack([state[n] for n in grp]) for grp in groups)
     pcs = tuple((_stack([par[n][0] for n in grp]), _stack([par[n][1] for n in grp]))
                 for grp in groups)
-    taps0 = tuple(gv.ring_taps(g.buf, 0, cfg.step) for g in gs) if ring else None
+    taps0 = tuple(gv.ring_taps(g.buf, 0, cfg.step, ri.mc) for g in gs)
     loop = s.loop
     carry0 = (gs, taps0, s.mov) + ((loop.q_ref, loop.w_f, loop.q, loop.df)
                                    if cfg.closed_loop else (None,) * 4)
@@ -299,22 +327,19 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
         y, new_gs, new_taps = {}, [], []
         for k, grp in enumerate(groups):
             p, c = pcs[k]
-            sc, temp = (cfg.ref_step, 0.0) if grp == ("ref",) else (cfg.step, ri.temperature)
             e = jnp.stack([err[n] for n in grp], axis=-1)
-            if ring:
-                g, yk, tk = gv.governor_step_ring(p, c, gs[k], e, sc, pos, taps[k], temp)
-                new_taps.append(tk)
-            else:
-                g, yk = gv.governor_step(p, c, gs[k], e, sc, temp)
+            g, yk, tk = gv.governor_step_ring(p, c, gs[k], e, cfg.step, ri.mc, pos, taps[k],
+                                              ri.temperature)
+            new_taps.append(tk)
             new_gs.append(g)
             y.update({n: yk[..., i] for i, n in enumerate(grp)})
         if cfg.open_loop and sample:
             mov = cfg.indicators.step(mov, y["open"], valid, ri.temperature)
         if cfg.closed_loop:
-            q_ref, w_f, dpl = grid_inverse_step(q_ref, w_f, y["ref"], fm, value(jj + 1), cfg.grid,
-                                                gc)
-            q, df = plant_grid_step(q, df, y["gov"], dpl, cfg.grid, gc)
-        return tuple(new_gs), tuple(new_taps) if ring else None, mov, q_ref, w_f, q, df
+            q_ref, w_f, dpl = grid_inverse_step(q_ref, w_f, y["ref"], fm, value(jj + 1), ri.grid,
+                                                ri.gc)
+            q, df = plant_grid_step(q, df, y["gov"], dpl, ri.grid, ri.gc)
+        return tuple(new_gs), tuple(new_taps), mov, q_ref, w_f, q, df
 
     def block(carry, b):
         # m_out steps; the first is an output sample, the others an inner loop
@@ -328,7 +353,7 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
     carry, _ = jax.lax.scan(block, carry0, jnp.arange(cfg.n_out))
     gs, _, mov, q_ref, w_f, q, df = carry
     for k, grp in enumerate(groups):
-        g = gs[k]._replace(buf=gv.ring_to_ordered(gs[k].buf, n, cfg.step)) if ring else gs[k]
+        g = gs[k]._replace(buf=gv.ring_to_ordered(gs[k].buf, n, cfg.step))
         state.update(zip(grp, _unstack(g, len(grp))))
     if cfg.closed_loop:
         loop = ClosedLoop(state["ref"], q_ref, w_f, state["gov"], q, df)
@@ -359,10 +384,12 @@ def run_chunk_batched(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
     return jax.lax.scan(partial(_body(cfg, False), ri, cfg), s, xs)[0]
 
 
-def record_intervals(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
+def record_intervals(ri: RunInputs, cfg: SimConfig, s: SimState, xs, checkpoint: bool = False):
     """Scan over input intervals keeping the outputs of every output sample (``cfg.record``):
-    returns (state, {name: [intervals, n_out]}). Traceable (jit, grad)."""
-    return jax.lax.scan(partial(_interval, ri, cfg), s, xs)
+    returns (state, {name: [intervals, n_out]}). Traceable (jit, grad); ``checkpoint``
+    rematerialises each interval in reverse mode (one stored carry per interval)."""
+    body = partial(_interval, ri, cfg)
+    return jax.lax.scan(jax.checkpoint(body) if checkpoint else body, s, xs)
 
 
 @partial(jax.jit, static_argnames=("cfg",))

@@ -61,9 +61,10 @@ def _reset_indicators(cfg: sm.SimConfig, s: sm.SimState) -> sm.SimState:
 
 @lru_cache(maxsize=16)
 def _compiled(cfg: sm.SimConfig, warm: int, mesh):
-    def one(p, temperature, df0, warm_x, main_x, main_valid, first):
-        ri = sm.run_inputs(p, cfg, temperature)
-        s0 = sm.initial_state(cfg, df0)
+    def one(p, temperature, df0, warm_x, main_x, main_valid, first, consts):
+        mech, grid, reference = consts
+        ri = sm.run_inputs(p, cfg, temperature, mech=mech, grid=grid, reference=reference)
+        s0 = sm.initial_state(cfg, df0, ri.grid)
         s = s0
         if warm:
             s = sm.run_chunk_batched(ri, cfg, s0, (warm_x, jnp.ones(warm_x.shape, bool)))
@@ -72,12 +73,12 @@ def _compiled(cfg: sm.SimConfig, warm: int, mesh):
         s = _reset_indicators(cfg, s)
         return sm.run_chunk_batched(ri, cfg, s, (main_x, main_valid))
 
-    f = jax.vmap(one, in_axes=(None, None, 0, 0, 0, 0, 0))
+    f = jax.vmap(one, in_axes=(None, None, 0, 0, 0, 0, 0, None))
     if mesh is None:
         return jax.jit(f)
     rep = NamedSharding(mesh, PartitionSpec())
     sh = NamedSharding(mesh, PartitionSpec(AXIS))
-    return jax.jit(f, in_shardings=(rep, rep, sh, sh, sh, sh, sh), out_shardings=sh)
+    return jax.jit(f, in_shardings=(rep, rep, sh, sh, sh, sh, sh, rep), out_shardings=sh)
 
 
 def chunk_layout(n_intervals: int, n_chunks: int):
@@ -93,7 +94,8 @@ def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
                            mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
                            mode: str = "exact", temperature: float = 0.0,
                            open_loop: bool = True, closed_loop: bool = True,
-                           devices=None) -> SimResult:
+                           devices=None,
+                           reference: GovernorParams = GovernorParams()) -> SimResult:
     """``simulate`` of one setting with the record cut into ``n_chunks`` chunks run side by
     side, each after ``warmup_s`` seconds of warm-up (see the module's docstring).
 
@@ -104,7 +106,8 @@ def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
     df = validate_inputs(df, params, mech, interval_s)
     if not warmup_s >= 0:
         raise ValueError(f"warmup_s = {warmup_s} must be >= 0 s")
-    cfg = sm.make_config(interval_s, numerics, mech, grid, mode, open_loop, closed_loop)
+    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop)
+    sm.run_inputs(params, cfg, mech=mech, grid=grid, reference=reference)  # checks
     n = df.size - 1
     warm = int(round(warmup_s / interval_s))
     mesh = _resolve_mesh(devices)
@@ -125,7 +128,8 @@ def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
     f = _compiled(cfg, warm, mesh)
     s = f(p, _put(np.float64(temperature), rep), _put(df0, sh),
           _put(warm_x.reshape(k_pad, warm), sh), _put(main_x, sh), _put(main_valid, sh),
-          _put(first, sh))
+          _put(first, sh),
+          jax.tree_util.tree_map(lambda v: _put(np.float64(v), rep), (mech, grid, reference)))
     s = jax.tree_util.tree_map(_fetch, s)
     return _stitch(cfg, s, k, n * interval_s)
 

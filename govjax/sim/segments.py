@@ -69,7 +69,8 @@ def merge_results(results: Sequence, counts: Sequence[float]):
 
 def simulate_segments(rec, params=None, *, interp: str = "auto", numerics=None,
                       min_segment_s: float = MIN_SEGMENT_S, progress: bool = False,
-                      inputs=None, **kw) -> SegmentsResult:
+                      inputs=None, reference: GovernorParams = GovernorParams(),
+                      **kw) -> SegmentsResult:
     """Simulate every segment of ``rec`` (a :class:`SegmentedRecord`, a FrequencyRecord or a
     list of them) from steady state and merge the indicators (see the module docstring).
 
@@ -78,7 +79,7 @@ def simulate_segments(rec, params=None, *, interp: str = "auto", numerics=None,
     replaced by the scan interpolation that ``interp`` calls for); ``inputs``: precomputed
     (dfs, scan_interp) from :func:`inputs_for_scan` to skip that step; ``kw`` go to
     :func:`govjax.sim.drivers.simulate` (mech, grid, mode, temperature, open_loop,
-    closed_loop).
+    closed_loop); ``reference``: the settings in service (the grid inverse's reference governor).
     """
     segs = segments_of(rec)
     params = GovernorParams() if params is None else params
@@ -91,12 +92,12 @@ def simulate_segments(rec, params=None, *, interp: str = "auto", numerics=None,
     infos = [dict(index=i, start=None if s.start is None else str(s.start), samples=s.n,
                   duration_s=(s.n - 1) * s.interval_s) for i, s in enumerate(segs)]
     return _simulate_list(list(zip(infos, dfs, [s.interval_s for s in segs])), params, nu,
-                          min_segment_s, progress, kw)
+                          min_segment_s, progress, dict(kw, reference=reference))
 
 
 def simulate_dfs(dfs: Sequence, params=None, *, interval_s: float = 1.0, numerics=None,
                  min_segment_s: float = MIN_SEGMENT_S, progress: bool = False,
-                 **kw) -> SegmentsResult:
+                 reference: GovernorParams = GovernorParams(), **kw) -> SegmentsResult:
     """:func:`simulate_segments` for inputs already prepared: one df [pu] array per segment,
     all sampled every ``interval_s``; ``numerics.input_interp`` is used as given."""
     params = GovernorParams() if params is None else params
@@ -104,7 +105,7 @@ def simulate_dfs(dfs: Sequence, params=None, *, interval_s: float = 1.0, numeric
     infos = [dict(index=i, samples=int(np.size(df)), duration_s=(np.size(df) - 1) * interval_s)
              for i, df in enumerate(dfs)]
     return _simulate_list([(inf, df, interval_s) for inf, df in zip(infos, dfs)], params,
-                          numerics, min_segment_s, progress, kw)
+                          numerics, min_segment_s, progress, dict(kw, reference=reference))
 
 
 def _simulate_list(items, params, nu, min_segment_s, progress, kw) -> SegmentsResult:

@@ -2,7 +2,8 @@
 
 ``gradients`` differentiates the smooth-mode simulation (``mode="smooth"``, a temperature in pu)
 with respect to any of the settings ``kp, ki, tf, dead_zone, floating_dead_zone`` (and ``bp``
-if asked), in one of two ways:
+if asked) and of the plant's constants (``CONSTANTS``: the actuator's ``ty, by, td``, the
+turbine's ``tw, k``, the grid's ``m, d``), in one of two ways:
 
 - ``method="forward"`` (default): forward mode (``jax.jacfwd``: one pass carrying one tangent
   per parameter). Memory does not grow with the horizon; cost grows with the number of
@@ -14,7 +15,13 @@ if asked), in one of two ways:
   differentiate one or two objectives with respect to many parameters.
 
 Both give the same numbers (to ~1e-12 relative); the compiled function is cached, so a second
-call with new parameter values does not recompile.
+call with new parameter values (settings or constants) does not recompile.
+
+Exact mode (``mode="exact"``) is allowed for the constants whose effect is smooth there
+(``EXACT_WRT``: ``ty, td, tw, k, m, d``) and the outputs ``distance_pu`` and ``freq_std_hz``:
+its derivative is the one of the exact model almost everywhere (the backlash and dead zones
+switch at instants that move with the constants). The settings' widths and the backlash are
+not differentiable there; ask for them in smooth mode.
 
 >>> import numpy as np, govjax
 >>> from govjax.sim.sensitivity import gradients
@@ -37,21 +44,38 @@ import numpy as np
 from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
 from ..model.numerics import Numerics
-from .engine import make_config
+from .engine import make_config, run_inputs
 from .drivers import simulate_traced, validate_inputs
 
 WRT = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone")
 OUTPUTS = ("distance_pu", "freq_std_hz", "movements")
+MECH_WRT = {"ty": "ty", "by": "by", "td": "td"}
+"""Names of the actuator's constants (``Mechanics`` fields)."""
+GRID_WRT = {"tw": "tw", "k": "k", "m": "m", "d": "d"}
+"""Names of the plant's and grid's constants (``GridParams`` fields)."""
+CONSTANTS = tuple(MECH_WRT) + tuple(GRID_WRT)
+EXACT_WRT = ("ty", "td", "tw", "k", "m", "d")
+"""The constants that may be differentiated in exact mode."""
 UNITS = {"kp": "pu/pu", "ki": "1/s", "bp": "pu/pu", "tf": "s", "dead_zone": "pu",
-         "floating_dead_zone": "pu"}
+         "floating_dead_zone": "pu", "ty": "s", "by": "pu", "td": "s", "tw": "s", "k": "pu",
+         "m": "s", "d": "pu"}
 METHODS = ("forward", "reverse")
 DEFAULT_TEMPERATURE = 1e-6
 
 
-def _objective(theta, base: GovernorParams, df, temperature, cfg, wrt, outputs, chunk,
+def _split(theta, wrt, base: GovernorParams, consts):
+    """(settings, actuator, grid) with the entries of ``theta`` named by ``wrt`` put in."""
+    mech, grid, _ = consts
+    pick = lambda names: {names[k]: theta[i] for i, k in enumerate(wrt) if k in names}  # noqa
+    p = base._replace(**{k: theta[i] for i, k in enumerate(wrt) if k in GovernorParams._fields})
+    return p, mech._replace(**pick(MECH_WRT)), grid._replace(**pick(GRID_WRT))
+
+
+def _objective(theta, base: GovernorParams, consts, df, temperature, cfg, wrt, outputs, chunk,
                checkpoint, weights=None):
-    p = base._replace(**{k: theta[i] for i, k in enumerate(wrt)})
-    r = simulate_traced(p, df, cfg, temperature, chunk_intervals=chunk, checkpoint=checkpoint)
+    p, mech, grid = _split(theta, wrt, base, consts)
+    r = simulate_traced(p, df, cfg, temperature, chunk_intervals=chunk, checkpoint=checkpoint,
+                        mech=mech, grid=grid, reference=consts[2])
     out = jnp.stack([getattr(r, o) for o in outputs])
     if weights is not None:
         return jnp.dot(weights, out)[None]
@@ -59,16 +83,16 @@ def _objective(theta, base: GovernorParams, df, temperature, cfg, wrt, outputs, 
 
 
 @partial(jax.jit, static_argnames=("cfg", "wrt", "outputs", "chunk", "method"))
-def _value_and_jacobian(theta, base, df, temperature, weights=None, *, cfg, wrt, outputs, chunk,
-                        method):
+def _value_and_jacobian(theta, base, consts, df, temperature, weights=None, *, cfg, wrt, outputs,
+                        chunk, method):
     if method == "forward":
-        f = partial(_objective, base=base, df=df, temperature=temperature, cfg=cfg, wrt=wrt,
+        f = partial(_objective, base=base, consts=consts, df=df, temperature=temperature, cfg=cfg, wrt=wrt,
                     outputs=outputs, chunk=chunk, checkpoint=False, weights=weights)
         basis = jnp.eye(theta.shape[0], dtype=theta.dtype)
         value, jac_t = jax.vmap(lambda t: jax.jvp(f, (theta,), (t,)), out_axes=(None, 0))(basis)
         return value, jac_t.T
-    f = partial(_objective, base=base, df=df, temperature=temperature, cfg=cfg, wrt=wrt,
-                outputs=outputs, chunk=chunk, checkpoint=True, weights=weights)
+    f = partial(_objective, base=base, consts=consts, df=df, temperature=temperature, cfg=cfg,
+                wrt=wrt, outputs=outputs, chunk=chunk, checkpoint=True, weights=weights)
     value, vjp = jax.vjp(f, theta)
     (jac,) = jax.vmap(vjp)(jnp.eye(value.shape[0], dtype=value.dtype))
     return value, jac
@@ -86,8 +110,13 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
               method: str = "forward", wrt: Sequence[str] = WRT,
               outputs: Sequence[str] = OUTPUTS, mech: Mechanics = Mechanics(),
               grid: GridParams = GridParams(), mode: str = "smooth",
-              chunk_intervals: int | None = None, weights: dict | None = None) -> dict:
-    """Smooth-mode values and derivatives d(output)/d(setting), each in its own units.
+              chunk_intervals: int | None = None, weights: dict | None = None,
+              reference: GovernorParams = GovernorParams()) -> dict:
+    """Smooth-mode values and derivatives d(output)/d(setting or constant), in their units.
+
+    ``wrt``: names of settings (``GovernorParams`` fields) and constants (``CONSTANTS``: ``ty,
+    by, td`` of ``mech``, ``tw, k, m, d`` of ``grid``); ``reference``: the settings in service
+    (the grid inverse's reference governor, not differentiated).
 
     Returns ``{"values": {output: v}, "grad": {output: {param: d}}, "units": {...},
     "method": ..., "temperature": ...}``. Outputs are any of ``distance_pu``, ``freq_std_hz``,
@@ -104,28 +133,36 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
     for k in wrt:
         if k not in UNITS:
             raise ValueError(f"cannot differentiate with respect to {k!r}; choose from {tuple(UNITS)}")
+    if len(set(wrt)) != len(wrt):
+        raise ValueError(f"wrt names a parameter twice: {wrt}")
     for o in outputs:
         if o not in OUTPUTS:
             raise ValueError(f"unknown output {o!r}; choose from {OUTPUTS}")
     if mode == "exact":
-        raise ValueError("gradients need mode='smooth' (exact mode is not differentiable)")
-    if not (temperature > 0 and math.isfinite(temperature)):
+        _check_exact(wrt, outputs)
+    elif not (temperature > 0 and math.isfinite(temperature)):
         raise ValueError(f"temperature = {temperature} must be > 0 pu in smooth mode (e.g. 1e-6)")
     df = validate_inputs(df, params, mech, interval_s)
     need_open = any(o in ("distance_pu", "movements") for o in outputs)
     need_closed = "freq_std_hz" in outputs
-    cfg = make_config(interval_s, numerics, mech, grid, mode, need_open, need_closed)
+    cfg = make_config(interval_s, numerics, mode, need_open, need_closed)
+    run_inputs(params, cfg, mech=mech, grid=grid, reference=reference)  # checks the constants
+    consts = jax.tree_util.tree_map(lambda v: jnp.asarray(float(v), jnp.float64),
+                                    (mech, grid, reference))
     n = df.size - 1
     chunk = chunk_intervals or default_chunk(n, method)
     base = GovernorParams(*[jnp.asarray(float(v), jnp.float64) for v in params])
-    theta = jnp.asarray([float(getattr(params, k)) for k in wrt], jnp.float64)
+    known = dict(params._asdict(), **{k: getattr(mech, f) for k, f in MECH_WRT.items()},
+                 **{k: getattr(grid, f) for k, f in GRID_WRT.items()})
+    theta = jnp.asarray([float(known[k]) for k in wrt], jnp.float64)
     w = None
     if weights is not None:
         unknown = set(weights) - set(outputs)
         if unknown:
             raise ValueError(f"weights name outputs {sorted(unknown)} not in outputs {outputs}")
         w = jnp.asarray([float(weights.get(o, 0.0)) for o in outputs], jnp.float64)
-    value, jac = _value_and_jacobian(theta, base, jnp.asarray(df), jnp.asarray(temperature), w,
+    value, jac = _value_and_jacobian(theta, base, consts, jnp.asarray(df), jnp.asarray(temperature),
+                                     w,
                                      cfg=cfg, wrt=wrt, outputs=outputs, chunk=int(chunk),
                                      method=method)
     value, jac = np.asarray(value), np.asarray(jac)
@@ -138,6 +175,16 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
         weights=weights,
         method=method, temperature=float(temperature), mode=mode, chunk_intervals=int(chunk),
     )
+
+
+def _check_exact(wrt, outputs) -> None:
+    bad = [k for k in wrt if k not in EXACT_WRT]
+    if bad:
+        raise ValueError(f"gradients with respect to {bad} need mode='smooth' (exact mode is not "
+                         f"differentiable in them); in exact mode choose from {EXACT_WRT}")
+    if "movements" in outputs:
+        raise ValueError("the movement count is not differentiable in exact mode: use "
+                         "mode='smooth', or the outputs distance_pu and freq_std_hz")
 
 
 def _out_unit(o: str) -> str:

@@ -15,40 +15,43 @@ import jax.numpy as jnp
 
 from ..model import filters
 from ..model import governor as gv
-from ..model.governor import GovernorParams
+from ..model.governor import GovernorParams, Mechanics
 
 
-def steady_state(p: GovernorParams, cfg: gv.StepConfig, e0) -> gv.GovState:
+def steady_state(p: GovernorParams, cfg: gv.StepConfig, e0, by=0.0) -> gv.GovState:
     """Governor state held at the constant error e0 [pu] (all-zero at e0 = 0).
 
     The play operators sit where a monotone approach from 0 leaves them: the floating dead zone's
-    output trails its input by half its band, the servo output x leads the backlash output by By/2.
+    output trails its input by half its band, the servo output x leads the backlash output by By/2
+    (``by``, the backlash width [pu]).
     """
     e0 = jnp.asarray(e0, jnp.float64)
     e1 = filters.dead_zone(e0, p.dead_zone)
     fdz = filters.play(jnp.zeros(()), e1, p.floating_dead_zone)
     y = fdz / p.bp
-    x = y + jnp.sign(y) * 0.5 * cfg.by
+    x = y + jnp.sign(y) * 0.5 * by
     return gv.GovState(fdz, fdz, x / p.ki, x, y, jnp.full((cfg.buffer_len,), 1.0) * y)
 
 
 @partial(jax.jit, static_argnames=("cfg", "turbine"))
-def run_unit(p: GovernorParams, e, e0, cfg: gv.StepConfig, turbine):
+def run_unit(p: GovernorParams, e, e0, cfg: gv.StepConfig, turbine, mech: Mechanics = Mechanics()):
     """dP [pu] of the unit driven by the error rows e [batch, n] [pu] from the steady state at e0.
 
     dP is relative to the initial steady state; row k's sample j is at t = j dt. ``cfg`` and
-    ``turbine`` are static (hashable).
+    ``turbine`` are static (hashable), the actuator ``mech`` traced.
     """
     p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
+    mech = Mechanics(*[jnp.asarray(v, jnp.float64) for v in mech])
     c = gv.coefficients(p, cfg)
-    s0 = steady_state(p, cfg, e0)
+    mc = gv.mech_coefficients(mech, cfg)
+    s0 = steady_state(p, cfg, e0, mech.by)
     q0 = turbine.init(s0.z)
     _, dp0 = turbine.step(q0, s0.z, cfg.dt)
 
     def one(row):
         def body(carry, ek):
             s, q = carry
-            s, y = gv.governor_step(p, c, s, ek, cfg)
+            s, y = gv.governor_step(p, c, s, ek, cfg, mc)
             q, dp = turbine.step(q, y, cfg.dt)
             return (s, q), dp - dp0
 

@@ -13,7 +13,12 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                        floating_dead_zone=0.0, ty=0.25, by=0.00029, td=0.097, dt=0.01,
                        interval=1.0, output_step=0.2, interp="linear", threshold=0.0,
                        K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True,
-                       record=False):
+                       record=False, reference=None):
+    """``reference``: the settings of the grid inverse's reference governor (a dict of kp, ki,
+    bp, tf, dead_zone, floating_dead_zone; missing ones are Table 1's, filters off)."""
+    rs = dict(kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0, floating_dead_zone=0.0)
+    rs.update(reference or {})
+    a_f_ref = math.exp(-dt / rs["tf"]) if rs["tf"] > 0 else 0.0
     n_sub = int(round(interval / dt))
     m = int(round(output_step / dt))
     a_y = math.exp(-dt / ty)
@@ -98,7 +103,8 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                     direction, cur = s, (abs(dy) if s else 0.0)
                 y_prev = y
             if closed_loop:
-                yr = gov_step(ref, -fm, 1.0, 5 / 12, 0.04, 0.0, 0.0, 0.0)
+                yr = gov_step(ref, -fm, rs["kp"], rs["ki"], rs["bp"], a_f_ref, rs["dead_zone"],
+                              rs["floating_dead_zone"])
                 q_ref = a_q * q_ref + (1 - a_q) * yr
                 pm_ref = K * (3 * q_ref - 2 * yr)
                 w = D / (1 - a_g) * (fn - a_g * fm)      # exact inverse of the discrete grid

@@ -4,7 +4,7 @@ import jax
 import numpy as np
 import pytest
 
-from govjax import GovernorParams, Numerics, simulate
+from govjax import GovernorParams, GridParams, Mechanics, Numerics, simulate
 from govjax.sim import batch as bt
 from govjax.sim import engine as sm
 
@@ -35,7 +35,11 @@ def _check(r, df, settings, **kw):
                 assert np.isnan(getattr(r, k)[i]), k
             else:
                 assert getattr(r, k)[i] == pytest.approx(want, rel=1e-12, abs=1e-16), (i, k)
-        if not np.isnan(a.movements):
+        if np.isnan(a.movements):
+            continue
+        if kw.get("mode") == "smooth":  # a real number, summed in another order: as the others
+            assert r.movements[i] == pytest.approx(a.movements, rel=1e-12), i
+        else:
             assert r.movements[i] == a.movements, i
 
 
@@ -75,9 +79,10 @@ def test_reference_governor_stays_unbatched():
     cfg = sm.make_config(1.0)
     init, chunk, _ = bt._compiled(cfg, None)
     p = bt.stack_settings(SETTINGS[:4])
-    s = jax.eval_shape(init, p, 0.0)
+    consts = (Mechanics(), GridParams(), GovernorParams())
+    s = jax.eval_shape(init, p, 0.0, consts)
     xs = (jax.ShapeDtypeStruct((10,), np.float64), jax.ShapeDtypeStruct((10,), bool))
-    out = jax.eval_shape(chunk, p, 0.0, s, xs)
+    out = jax.eval_shape(chunk, p, 0.0, s, xs, consts)
     assert out.loop.ref.x.shape == () and out.loop.w_f.shape == ()
     assert out.loop.gov.x.shape == (4,) and out.open.buf.shape == (4, cfg.step.buffer_len)
 

@@ -8,7 +8,7 @@ import pytest
 
 import govjax  # noqa: F401
 import jax
-from govjax import GovernorParams, Mechanics, Numerics
+from govjax import GovernorParams, GridParams, Mechanics, Numerics
 from govjax.sim import engine as sm
 from govjax.sim import drivers as drv
 
@@ -38,6 +38,12 @@ def _both(monkeypatch, df, **kw):
     dict(params=GovernorParams(dead_zone=1e-4), numerics=Numerics(dt=0.04)),  # ring of 3, 25 steps
     dict(mech=Mechanics(td=0.004)),                                          # no whole-step delay
     dict(mech=Mechanics(td=0.02), numerics=Numerics(output_step=0.1)),       # delay of 2 steps
+    dict(mech=Mechanics(td=0.0)),                                            # no delay at all
+    dict(mech=Mechanics(td=1.0)),                                    # the buffer's largest delay
+    dict(mech=Mechanics(ty=0.6, by=0.002, td=0.456), grid=GridParams(k=0.7, tw=2.2, m=6.0,
+                                                                      d=1.1, tp=0.3),
+         reference=GovernorParams(kp=2.0, ki=0.3, bp=0.06, tf=0.5, dead_zone=1e-4)),
+    dict(mech=Mechanics(td=2.5), numerics=Numerics(max_delay=3.0)),          # a longer buffer
     dict(mode="smooth", temperature=1e-6,
          params=GovernorParams(kp=2.0, dead_zone=1e-4, floating_dead_zone=2e-4, tf=1.0)),
     dict(mode="smooth", temperature=1e-5, closed_loop=False),
@@ -67,7 +73,7 @@ def test_state_between_chunks_is_the_plain_layout(record, batched):
     assert sm._body(cfg) is not sm._interval and sm._body(plain_cfg) is sm._interval
     ri = sm.run_inputs(GovernorParams(kp=2.0), cfg)
     nxt, valid = sm.chunk_record(record, 300)
-    s_fast = sm.initial_state(cfg, record[0])
+    s_fast = sm.initial_state(cfg, record[0], GridParams())
     s_plain = s_fast
     run = sm.run_chunk_batched if batched else sm.run_chunk
     for i in range(nxt.shape[0]):

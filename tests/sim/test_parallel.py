@@ -91,4 +91,9 @@ def test_sharded_over_two_devices_equals_unsharded():
     assert p.returncode == 0, p.stderr[-3000:]
     line = [ln for ln in p.stdout.splitlines() if ln.startswith("RESULT")][-1]
     out = json.loads(line[len("RESULT"):])
-    assert out["sharded"] == out["single"]
+    # the counts agree exactly; the real indicators to the last bits (XLA may order the sums
+    # of the sharded program differently, the plant's constants being inputs of both)
+    for part in ("batch", "time"):
+        for k, v in out["single"][part].items():
+            assert out["sharded"][part][k] == (v if k == "movements" else pytest.approx(
+                v, rel=1e-13)), (part, k)

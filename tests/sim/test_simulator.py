@@ -80,7 +80,7 @@ def test_trace_window_is_consistent_with_the_record(hour):
 @pytest.mark.parametrize("bad,msg", [
     (dict(output_step=0.3), "must divide"),
     (dict(output_step=0.015), "whole number"),
-    (dict(dt=0.3), "too coarse"),
+    (dict(dt=0.2), "too coarse"),
     (dict(input_interp="cubic"), "input_interp"),
     (dict(threshold=-1.0), "threshold"),
 ])

@@ -140,7 +140,7 @@ def test_bad_gradient_requests_are_refused(hour):
     with pytest.raises(ValueError, match="smooth"):
         gradients(hour[:100], mode="exact")
     with pytest.raises(ValueError, match="differentiate"):
-        gradients(hour[:100], wrt=("ty",))
+        gradients(hour[:100], wrt=("tp",))
 
 
 # ---------------------------------------------------------------- smooth -> exact

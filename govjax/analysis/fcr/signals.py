@@ -38,8 +38,8 @@ def simulate_response(params: GovernorParams, f_hz, prod="fcr-n", *, mech: Mecha
     e = _error_pu(f_hz, pr)
     if not np.all(e[:, 0] == e[0, 0]):
         raise ValueError("all profiles of one batch must start at the same frequency")
-    cfg = gv.StepConfig.make(dt, mech, "exact")
-    return np.asarray(run_unit(params, jnp.asarray(e), e[0, 0], cfg, turbine))
+    cfg = gv.StepConfig.make(dt, mech, "exact")  # a buffer that holds Td; checks mech
+    return np.asarray(run_unit(params, jnp.asarray(e), e[0, 0], cfg, turbine, mech))
 
 
 # --- sine tests

@@ -24,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...model import governor as gv
+from ...model import grid as gr
 from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
 from ...model.linear import step_matrices
@@ -52,9 +53,11 @@ def _proxy_config(interval_s: float, numerics: Numerics, proxy: Proxy, mech: Mec
     """Smooth-mode configuration at the proxy's step (the caller's where it does not divide the
     output step)."""
     try:
-        return make_config(interval_s, replace(numerics, dt=proxy.dt), mech, grid, "smooth")
+        cfg = make_config(interval_s, replace(numerics, dt=proxy.dt), "smooth")
+        gv.check_mechanics(mech, cfg.step)
+        return cfg
     except ValueError:
-        return make_config(interval_s, numerics, mech, grid, "smooth")
+        return make_config(interval_s, numerics, "smooth")
 
 
 def progress_bar(items, progress: bool, desc: str, unit: str):
@@ -91,8 +94,9 @@ class ExactRuns:
     """Exact indicators of settings on the whole record, in vmapped batches, cached by value."""
 
     def __init__(self, df: np.ndarray, cfg, mech: Mechanics, cost: CostCounter,
-                 progress: bool = False):
+                 progress: bool = False, grid: GridParams = GridParams()):
         self.df, self.cfg, self.mech, self.cost, self.progress = df, cfg, mech, cost, progress
+        self.grid = grid
         self.chunk = int(min(3600, df.size - 1))
         self._cache: dict = {}
 
@@ -105,7 +109,8 @@ class ExactRuns:
         pad = b + [b[-1]] * (self._batch_size(len(b)) - len(b))
         p = GovernorParams(*[jnp.asarray([getattr(s, k) for s in pad]) for k in
                              GovernorParams._fields])
-        out = np.asarray(exact_batch(p, jnp.asarray(self.df), cfg=self.cfg, chunk=self.chunk))
+        out = np.asarray(exact_batch(p, jnp.asarray(self.df), cfg=self.cfg, chunk=self.chunk,
+                                     plant=(self.mech, self.grid)))
         for s, row in zip(b, out):
             self._cache[s] = dict(distance_pu=float(row[0]), freq_std_hz=float(row[1]),
                                   movements=float(row[2]), freq_mean_offset_hz=float(row[3]),
@@ -127,8 +132,9 @@ class ExactRuns:
 class ProxyRuns:
     """The smooth proxy on ``Proxy.days`` of the record in windows spread evenly over it."""
 
-    def __init__(self, df: np.ndarray, interval_s: float, spec: Proxy, cfg, space: Space):
-        self.spec, self.cfg, self.space = spec, cfg, space
+    def __init__(self, df: np.ndarray, interval_s: float, spec: Proxy, cfg, space: Space,
+                 plant=(Mechanics(), GridParams())):
+        self.spec, self.cfg, self.space, self.plant = spec, cfg, space, plant
         self.windows_idx = proxy_windows(df.size, interval_s, spec.days, spec.window_s)
         self.windows = jnp.asarray(np.stack([df[a:b] for a, b in self.windows_idx]))
         self.window_intervals = self.windows.shape[1] - 1
@@ -138,7 +144,8 @@ class ProxyRuns:
 
     def _batch(self, thetas, base, temperature, with_jac):
         return proxy_batch(thetas, base, self.windows, jnp.asarray(temperature), cfg=self.cfg,
-                           names=self.space.names, chunk=self.chunk, with_jac=with_jac)
+                           names=self.space.names, chunk=self.chunk, with_jac=with_jac,
+                           plant=self.plant)
 
     def __call__(self, thetas, temperature, with_jac: bool = True):
         """(values [B, 3], jac [B, 3, P] or None): distance, std, movements on the proxy."""
@@ -219,11 +226,14 @@ class Problem:
         self.constraints, self.proxy_spec, self.mech, self.grid = constraints, proxy, mech, grid
         self.amount_weight = float(amount_weight)
         self.progress = progress
-        cfg_exact = make_config(interval_s, numerics, mech, grid, "exact")
+        cfg_exact = make_config(interval_s, numerics, "exact")
+        gv.check_mechanics(mech, cfg_exact.step)
+        gr.validate_grid(grid)
         cfg_proxy = _proxy_config(interval_s, numerics, proxy, mech, grid)
-        self.proxy_runs = ProxyRuns(df, self.interval_s, proxy, cfg_proxy, self.space)
+        self.proxy_runs = ProxyRuns(df, self.interval_s, proxy, cfg_proxy, self.space,
+                                    (mech, grid))
         self.cost = CostCounter((df.size - 1) * cfg_exact.n_sub, self.proxy_runs.steps)
-        self.exact_runs = ExactRuns(df, cfg_exact, mech, self.cost, progress)
+        self.exact_runs = ExactRuns(df, cfg_exact, mech, self.cost, progress, grid)
         self._surrogate = None
         self._ref_exact = None
         self._ref_proxy = None

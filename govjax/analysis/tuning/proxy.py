@@ -16,7 +16,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ...model.governor import GovernorParams
+from ...model.governor import GovernorParams, Mechanics
+from ...model.grid import GridParams
 from ...sim.drivers import simulate_traced
 
 @dataclass(frozen=True)
@@ -64,16 +65,20 @@ def _combine(r):
     return jnp.stack([jnp.sum(r.distance_pu), std, jnp.sum(r.movements)])
 
 
-def _proxy_one(theta, base, windows, temperature, cfg, names, chunk):
+def _proxy_one(theta, base, windows, temperature, cfg, names, chunk, plant):
     p = base._replace(**{k: theta[i] for i, k in enumerate(names)})
-    r = jax.vmap(lambda d: simulate_traced(p, d, cfg, temperature, chunk_intervals=chunk))(windows)
+    mech, grid = plant
+    r = jax.vmap(lambda d: simulate_traced(p, d, cfg, temperature, chunk_intervals=chunk,
+                                           mech=mech, grid=grid))(windows)
     return _combine(r)
 
 
-@partial(jax.jit, static_argnames=("cfg", "names", "chunk", "with_jac"))
-def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_jac):
+@partial(jax.jit, static_argnames=("cfg", "names", "chunk", "with_jac", "plant"))
+def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_jac,
+                plant=(Mechanics(), GridParams())):
+    """``plant``: (actuator, grid), static here (the tuner keeps one plant)."""
     f = partial(_proxy_one, base=base, windows=windows, temperature=temperature, cfg=cfg,
-                names=names, chunk=chunk)
+                names=names, chunk=chunk, plant=plant)
     if not with_jac:
         return jax.vmap(f)(thetas), None
 
@@ -85,8 +90,10 @@ def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_j
     return jax.vmap(vj)(thetas)
 
 
-@partial(jax.jit, static_argnames=("cfg", "chunk"))
-def exact_batch(p: GovernorParams, df, *, cfg, chunk):
-    r = jax.vmap(lambda q: simulate_traced(q, df, cfg, 0.0, chunk_intervals=chunk))(p)
+@partial(jax.jit, static_argnames=("cfg", "chunk", "plant"))
+def exact_batch(p: GovernorParams, df, *, cfg, chunk, plant=(Mechanics(), GridParams())):
+    mech, grid = plant
+    r = jax.vmap(lambda q: simulate_traced(q, df, cfg, 0.0, chunk_intervals=chunk, mech=mech,
+                                           grid=grid))(p)
     return jnp.stack([r.distance_pu, r.freq_std_hz, r.movements, r.freq_mean_offset_hz,
                       r.raw_distance_pu], axis=-1)
