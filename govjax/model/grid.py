@@ -6,7 +6,9 @@
 
 All in pu (df = (f - 50) / 50). Discretisation with step dt:
 
-- the plant's lag is exact for y held over the step ending at the sample (no added delay);
+- the plant is ``turbine.hold_lag``, exact for y linear between samples (first-order hold),
+  with the gain K; its state is the lag's response to the past, r[k] = hold_lag(q[k-1],
+  y[k-1], 0), so q[k] = r[k] + b y[k] (one state per plant);
 - the grid is exact for the net power held over the step: df[k+1] = a df[k] + (1 - a)/D (dP_m - dP_L)[k],
   a = exp(-dt D / M);
 - the grid inverse is the exact inverse of that discretised grid,
@@ -25,6 +27,7 @@ from typing import NamedTuple
 import jax.numpy as jnp
 
 from . import filters
+from .turbine import hold_coefficients, hold_lag
 
 
 class GridParams(NamedTuple):
@@ -58,6 +61,7 @@ class GridCoeffs(NamedTuple):
     """Per-run coefficients (traced jnp scalars)."""
 
     a_plant: jnp.ndarray  # exp(-dt / (0.5 Tw))
+    b_plant: jnp.ndarray  # 1 - 0.5 Tw (1 - a_plant) / dt (turbine.hold_coefficients)
     a_grid: jnp.ndarray   # exp(-dt D / M)
     a_pole: jnp.ndarray   # exp(-dt / tp)
 
@@ -70,13 +74,15 @@ def traced(g: GridParams) -> GridParams:
 def coefficients(g: GridParams, dt: float) -> GridCoeffs:
     """The coefficients for the step dt [s]; traceable, differentiable in every parameter."""
     g = traced(g)
-    return GridCoeffs(jnp.exp(-dt / (0.5 * g.tw)), jnp.exp(-dt * g.d / g.m), jnp.exp(-dt / g.tp))
+    return GridCoeffs(*hold_coefficients(g.tw, dt), jnp.exp(-dt * g.d / g.m),
+                      jnp.exp(-dt / g.tp))
 
 
-def plant_step(q, y, g: GridParams, c: GridCoeffs):
-    """Plant P(s) on the GVO y: returns (lag state q, mechanical power dP_m [pu])."""
-    q = filters.first_order(q, y, c.a_plant)
-    return q, g.k * (3.0 * q - 2.0 * y)
+def plant_step(r, y, g: GridParams, c: GridCoeffs):
+    """Plant P(s) on the GVO y[k] (``turbine.hold_lag``): from the lag's response to the past
+    r[k], returns (r[k+1], mechanical power dP_m [pu])."""
+    q = r + c.b_plant * y
+    return hold_lag(q, y, 0.0, c.a_plant, c.b_plant), g.k * (3.0 * q - 2.0 * y)
 
 
 def grid_step(df, net_power, g: GridParams, c: GridCoeffs):

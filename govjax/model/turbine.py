@@ -9,27 +9,39 @@
   the unit's own power, as the FCR tests normalise it. The simulator's lumped Nordic system uses
   the same P(s) with K = ``GridParams.k`` (0.4), the plant of the whole area.
 
-Two discretisations of P(s) exist, and they differ:
+One discretisation of P(s) serves every user, exact for a GVO that is linear between samples
+(first-order hold), ``hold_lag``:
 
-- ``HydroTurbine.step`` (here; the FCR tests) is exact for a GVO that is linear between samples
-  (first-order hold): q[k] = a q[k-1] + (1 - a) y[k-1] + b (y[k] - y[k-1]),
-  a = exp(-dt / (0.5 Tw)), b = 1 - 0.5 Tw (1 - a) / dt; dP[k] = 3 q[k] - 2 y[k].
-- ``grid.plant_step`` (the simulator's closed loop) is exact for a GVO held over the step
-  *ending* at the sample (zero-order hold of y[k]): q[k] = a q[k-1] + (1 - a) y[k];
-  dP[k] = K (3 q[k] - 2 y[k]). Its lag therefore sees the GVO half a step earlier than its
-  direct term -2 y[k] does; that half-step misalignment costs 0.46 % of |F| at T = 10 s with
-  dt = 0.01 s (the first-order hold here: 0.004 %).
+    q[k] = a q[k-1] + (1 - a) y[k-1] + b (y[k] - y[k-1]),   dP[k] = K (3 q[k] - 2 y[k]),
+    a = exp(-dt / (0.5 Tw)),  b = 1 - 0.5 Tw (1 - a) / dt.
 
-Unifying the two (one step function for both users) changes the simulator's numbers, so it is
-left for a change that may do so.
+``HydroTurbine.step`` (the FCR tests, K = 1) carries (q, y[k-1]); the simulator's plant
+(``grid.plant_step``, K = ``GridParams.k``) carries the lag's response to the past alone,
+r[k] = hold_lag(q[k-1], y[k-1], 0), and adds b y[k] at the step (the same q[k], by linearity):
+one state per plant. Its error against P(jw): 0.004 % of |F| at T = 10 s with dt = 0.01 s (the
+former zero-order hold of the simulator's plant, whose lag saw the GVO half a step before its
+direct term did, was 0.46 %).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import jax.numpy as jnp
+
+
+def hold_coefficients(tw, dt: float):
+    """(a, b) of ``hold_lag`` for the water time constant Tw [s] and the step dt [s]
+    (traceable: Tw may be a jnp scalar)."""
+    tau = 0.5 * tw
+    a = jnp.exp(-dt / tau)
+    return a, 1.0 - tau * (1.0 - a) / dt
+
+
+def hold_lag(q_prev, y_prev, y, a, b):
+    """q[k] of q = y / (1 + 0.5 Tw s) for y linear from y[k-1] to y[k] over the step, exact:
+    a q[k-1] + (1 - a) y[k-1] + b (y[k] - y[k-1]) (``hold_coefficients``)."""
+    return a * q_prev + (1.0 - a) * y_prev + b * (y - y_prev)
 
 
 @dataclass(frozen=True)
@@ -37,8 +49,8 @@ class HydroTurbine:
     """dP = K (1 - Tw s) / (1 + 0.5 Tw s) dY with K = 1: dP in pu of rated power, dY in pu of
     stroke (the paper's plant, eq. (2), per unit of the unit's own rating).
 
-    ``step`` is the first-order-hold discretisation (see the module docstring for how it differs
-    from ``grid.plant_step``).
+    ``step`` is the first-order-hold discretisation ``hold_lag``, the one the simulator's plant
+    (``grid.plant_step``) uses too.
 
     A turbine model is any hashable object with ``tf(s)`` (jnp, complex), ``init(y0)``,
     ``step(state, y, dt) -> (state, dP)``, ``steady_gain`` (the FCR normalisation assumes 1) and
@@ -65,10 +77,7 @@ class HydroTurbine:
         if self.tw == 0:
             return state, y
         q, y_prev = state
-        tau = 0.5 * self.tw
-        a = math.exp(-dt / tau)
-        b = 1.0 - tau * (1.0 - a) / dt
-        q = a * q + (1.0 - a) * y_prev + b * (y - y_prev)
+        q = hold_lag(q, y_prev, y, *hold_coefficients(self.tw, dt))
         return (q, y), 3.0 * q - 2.0 * y
 
     def as_dict(self) -> dict:

@@ -23,7 +23,15 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
     m = int(round(output_step / dt))
     a_y = math.exp(-dt / ty)
     a_f = math.exp(-dt / tf) if tf > 0 else 0.0
-    a_q = math.exp(-dt / (0.5 * Tw))
+    tau_q = 0.5 * Tw
+    a_q = math.exp(-dt / tau_q)
+
+    def plant(q0, y0, y1):
+        # tau q' = y - q with y a ramp from y0 to y1 over the step (first-order hold): the
+        # particular solution y0 + s (t - tau) plus the decaying (q0 - y0 + s tau) e^(-t/tau)
+        s = (y1 - y0) / dt
+        return y1 - s * tau_q * (1 - a_q) + (q0 - y0) * a_q
+
     a_g = math.exp(-dt * D / M)
     a_p = math.exp(-dt / tp)
     d_steps = td / dt
@@ -69,6 +77,7 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
     gov = new_gov()
     ref, cl = new_gov(), new_gov()
     q_ref = q_cl = 0.0
+    yr_prev = yc_prev = 0.0  # the plants' GVO at the previous step
     f_cl = df[0]
     w_f = D * df[0]
     # movement counter
@@ -105,13 +114,13 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
             if closed_loop:
                 yr = gov_step(ref, -fm, rs["kp"], rs["ki"], rs["bp"], a_f_ref, rs["dead_zone"],
                               rs["floating_dead_zone"])
-                q_ref = a_q * q_ref + (1 - a_q) * yr
+                q_ref, yr_prev = plant(q_ref, yr_prev, yr), yr
                 pm_ref = K * (3 * q_ref - 2 * yr)
                 w = D / (1 - a_g) * (fn - a_g * fm)      # exact inverse of the discrete grid
                 w_f = a_p * w_f + (1 - a_p) * w           # then the pole 1/(tp s + 1)
                 p_load = pm_ref - w_f
                 yc = gov_step(cl, -f_cl, kp, ki, bp, a_f, dead_zone, floating_dead_zone)
-                q_cl = a_q * q_cl + (1 - a_q) * yc
+                q_cl, yc_prev = plant(q_cl, yc_prev, yc), yc
                 pm = K * (3 * q_cl - 2 * yc)
                 f_cl = a_g * f_cl + (1 - a_g) / D * (pm - p_load)
     if direction != 0 and cur >= threshold:
