@@ -216,7 +216,9 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
     settings and the actuator in smooth mode (and where defined in exact mode). It runs the
     simulator's engine in record mode (the one scan, open loop only) and keeps every sample,
     and reverse mode stores every integration step: meant for short records (hours), not for
-    the weeks that ``simulate`` accumulates.
+    the weeks that ``simulate`` accumulates (each interval is rematerialised in reverse mode:
+    one stored state per input interval). The actuator is checked where its values are concrete;
+    traced, a delay beyond ``numerics.max_delay`` is held at that maximum.
     """
     if not _traced(df):
         validate_inputs(df, GovernorParams(), Mechanics(), interval_s)

@@ -50,3 +50,23 @@ def test_gvo_is_jittable_and_its_gradient_matches_central_differences(ten_minute
 def test_gvo_refuses_a_record_in_hz():
     with pytest.raises(ValueError, match="did you pass Hz"):
         simulate_gvo(np.full(10, 50.0))
+
+
+def test_gvo_gradient_wrt_the_actuator_matches_central_differences(ten_minutes):
+    """Smooth mode: d/d(ty, by, td) of a calibration-like loss, relative step 1e-6."""
+    target = np.asarray(simulate_gvo(ten_minutes, mech=Mechanics(ty=0.3, by=0.0004, td=0.15)))
+    T = 1e-6
+
+    def loss(m):
+        y = simulate_gvo(ten_minutes, mech=Mechanics(*m), mode="smooth", temperature=T)
+        return jnp.mean((y - target) ** 2)
+
+    x = np.array([0.25, 0.00029, 0.097])
+    g = np.asarray(jax.jit(jax.grad(loss))(jnp.asarray(x)))
+    f = jax.jit(loss)
+    for i in range(3):
+        h = 1e-6 * x[i]
+        e = np.zeros(3)
+        e[i] = h
+        fd = (float(f(jnp.asarray(x + e))) - float(f(jnp.asarray(x - e)))) / (2 * h)
+        assert g[i] == pytest.approx(fd, rel=1e-4), i
