@@ -158,3 +158,36 @@ def test_the_delay_is_differentiable_in_its_value():
         frac = max(td / 0.01 - n, 0.0) if abs(td / 0.01 - n) > 1e-9 else 0.0
         assert float(y(td)) == pytest.approx((1 - frac) * z_n + frac * z_old, rel=1e-12)
         assert float(jax.grad(y)(td)) == pytest.approx((z_old - z_n) / 0.01, rel=1e-9)
+
+
+def test_every_driver_takes_the_plant_and_the_reference_alike(hour):
+    """simulate_batch, simulate_time_parallel (one chunk: exact), simulate_dfs and trace give
+    simulate's numbers for a non-default plant and reference."""
+    from govjax.sim.batch import simulate_batch
+    from govjax.sim.drivers import trace
+    from govjax.sim.parallel import simulate_time_parallel
+    from govjax.sim.segments import simulate_dfs
+
+    df = hour[:601]
+    kw = dict(mech=MECH, grid=GRID, reference=IN_SERVICE)
+    sets = [STUDY, GovernorParams(kp=0.5, ki=0.2)]
+    want = [simulate(df, p, **kw) for p in sets]
+    b = simulate_batch(df, sets, **kw)
+    t = simulate_time_parallel(df, sets[0], n_chunks=1, **kw)
+    s = simulate_dfs([df], sets[0], min_segment_s=0.0, **kw).total
+    for k in ("distance_pu", "freq_std_hz", "freq_mean_offset_hz"):
+        for i, w in enumerate(want):
+            assert b_val(b, k, i) == pytest.approx(getattr(w, k), rel=1e-12), (k, i)
+        assert getattr(t, k) == pytest.approx(getattr(want[0], k), rel=1e-12), k
+        assert getattr(s, k) == pytest.approx(getattr(want[0], k), rel=1e-12), k
+    tr = trace(df, sets[0], duration_s=599, **kw)
+    ref = _reference(df, sets[0], MECH, GRID, IN_SERVICE._asdict(), record=True)
+    np.testing.assert_allclose(tr["y_open"], ref["y_open"][:tr["y_open"].size], rtol=0,
+                               atol=1e-12 * np.max(np.abs(tr["y_open"])))
+    # the reference governor's GVO is the in-service settings' open-loop GVO
+    own = trace(df, IN_SERVICE, duration_s=599, **kw)
+    np.testing.assert_allclose(tr["y_ref"], own["y_open"], rtol=0, atol=1e-15)
+
+
+def b_val(r, k, i):
+    return float(np.asarray(getattr(r, k))[i])
