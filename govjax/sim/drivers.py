@@ -19,8 +19,9 @@ from ..model.governor import GovernorParams, Mechanics, validate_settings
 from ..model.grid import GridParams
 from ..model.numerics import Numerics
 from . import indicators as mt
-from .engine import (F0, SimConfig, SimState, chunk_record, finalize, initial_state, make_config,
-                     record_chunk, record_intervals, run_chunk, run_chunk_jit, run_inputs)
+from .engine import (F0, SimConfig, SimState, chunk_record, finalize, initial_state, is_traced,
+                     make_config, record_chunk, record_intervals, run_chunk, run_chunk_jit,
+                     run_inputs)
 
 
 def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: float) -> np.ndarray:
@@ -220,9 +221,9 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
     one stored state per input interval). The actuator is checked where its values are concrete;
     traced, a delay beyond ``numerics.max_delay`` is held at that maximum.
     """
-    if not _traced(df):
+    if not is_traced(df):
         validate_inputs(df, GovernorParams(), Mechanics(), interval_s)
-    if not (_traced(params) or _traced(mech)):
+    if not (is_traced(params) or is_traced(mech)):
         validate_settings(params, mech)
     cfg = replace(make_config(interval_s, numerics, mode, True, False), record=True)
     df = jnp.asarray(df, jnp.float64)
@@ -233,6 +234,3 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
                                checkpoint=True)
     return outs["y_open"].reshape(-1)
 
-
-def _traced(tree) -> bool:
-    return any(isinstance(v, jax.core.Tracer) for v in jax.tree_util.tree_leaves(tree))

@@ -176,7 +176,8 @@ class RunInputs(NamedTuple):
     temperature: Any
 
 
-def _traced(tree) -> bool:
+def is_traced(tree) -> bool:
+    """Whether any leaf of ``tree`` is a JAX tracer (inside jit, grad, vmap)."""
     return any(isinstance(v, jax.core.Tracer) for v in jax.tree_util.tree_leaves(tree))
 
 
@@ -186,11 +187,11 @@ def run_inputs(p: GovernorParams, cfg: SimConfig, temperature=0.0, *,
     """The traced inputs of a run: ``p`` the settings under study, ``reference`` the settings
     of the grid inverse's reference governor, ``mech`` the actuator and ``grid`` the plant and
     grid. Concrete constants are checked here (ValueError naming the problem)."""
-    if not _traced((mech, grid)):
+    if not is_traced((mech, grid)):
         gv.check_mechanics(mech, cfg.step)
         gv.validate_settings(GovernorParams(), mech)
         gr.validate_grid(grid)
-    if not _traced(reference):
+    if not is_traced(reference):
         try:
             gv.validate_settings(reference)
         except ValueError as e:
