@@ -41,5 +41,6 @@ class Numerics:
     def as_dict(self) -> dict:
         return dict(dt_s=self.dt, output_step_s=self.output_step, input_interp=self.input_interp,
                     threshold_pu=self.threshold, stop_tol_pu=self.stop_tol,
-                    integration="exact discretisation for inputs held over each step (ZOH)",
+                    integration="exact discretisation for inputs held over each step (ZOH); "
+                                "the plant for a GVO linear between samples (first-order hold)",
                     delay="linear interpolation between buffered steps")
