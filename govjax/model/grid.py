@@ -6,7 +6,9 @@
 
 All in pu (df = (f - 50) / 50). Discretisation with step dt:
 
-- the plant's lag is exact for y held over the step ending at the sample (no added delay);
+- the plant is ``turbine.hold_lag``, exact for y linear between samples (first-order hold),
+  with the gain K; its state is the lag's response to the past, r[k] = hold_lag(q[k-1],
+  y[k-1], 0), so q[k] = r[k] + b y[k] (one state per plant);
 - the grid is exact for the net power held over the step: df[k+1] = a df[k] + (1 - a)/D (dP_m - dP_L)[k],
   a = exp(-dt D / M);
 - the grid inverse is the exact inverse of that discretised grid,
@@ -22,12 +24,16 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import jax.numpy as jnp
+
 from . import filters
+from .turbine import hold_coefficients, hold_lag
 
 
 class GridParams(NamedTuple):
-    """Parameters of the plant and the grid (docs/model.md section 3). Static: hashable floats,
-    part of a compiled scan's key."""
+    """Parameters of the plant and the grid (docs/model.md section 3). Traced: floats, or jnp
+    scalars inside a compiled run, so that gradients flow through them and a new value does
+    not recompile the scan."""
 
     k: float = 0.4
     """K, plant scaling factor [pu]; Table 2: "10 x b_p" = 0.4 with the default b_p 0.04. Kept
@@ -45,27 +51,38 @@ class GridParams(NamedTuple):
 
 
 def validate_grid(g: GridParams) -> None:
-    bad = [f"{k} = {v} must be > 0" for k, v in g._asdict().items()
-           if not (math.isfinite(v) and v > 0)]
+    bad = [f"{k} = {float(v)} must be > 0" for k, v in g._asdict().items()
+           if not (math.isfinite(float(v)) and float(v) > 0)]
     if bad:
         raise ValueError("invalid grid parameters: " + "; ".join(bad))
 
 
 class GridCoeffs(NamedTuple):
-    a_plant: float  # exp(-dt / (0.5 Tw))
-    a_grid: float   # exp(-dt D / M)
-    a_pole: float   # exp(-dt / tp)
+    """Per-run coefficients (traced jnp scalars)."""
+
+    a_plant: jnp.ndarray  # exp(-dt / (0.5 Tw))
+    b_plant: jnp.ndarray  # 1 - 0.5 Tw (1 - a_plant) / dt (turbine.hold_coefficients)
+    a_grid: jnp.ndarray   # exp(-dt D / M)
+    a_pole: jnp.ndarray   # exp(-dt / tp)
+
+
+def traced(g: GridParams) -> GridParams:
+    """``g`` with jnp float64 scalars (the form a compiled run takes)."""
+    return GridParams(*[jnp.asarray(v, jnp.float64) for v in g])
 
 
 def coefficients(g: GridParams, dt: float) -> GridCoeffs:
-    return GridCoeffs(math.exp(-dt / (0.5 * g.tw)), math.exp(-dt * g.d / g.m),
-                      math.exp(-dt / g.tp))
+    """The coefficients for the step dt [s]; traceable, differentiable in every parameter."""
+    g = traced(g)
+    return GridCoeffs(*hold_coefficients(g.tw, dt), jnp.exp(-dt * g.d / g.m),
+                      jnp.exp(-dt / g.tp))
 
 
-def plant_step(q, y, g: GridParams, c: GridCoeffs):
-    """Plant P(s) on the GVO y: returns (lag state q, mechanical power dP_m [pu])."""
-    q = filters.first_order(q, y, c.a_plant)
-    return q, g.k * (3.0 * q - 2.0 * y)
+def plant_step(r, y, g: GridParams, c: GridCoeffs):
+    """Plant P(s) on the GVO y[k] (``turbine.hold_lag``): from the lag's response to the past
+    r[k], returns (r[k+1], mechanical power dP_m [pu])."""
+    q = r + c.b_plant * y
+    return hold_lag(q, y, 0.0, c.a_plant, c.b_plant), g.k * (3.0 * q - 2.0 * y)
 
 
 def grid_step(df, net_power, g: GridParams, c: GridCoeffs):

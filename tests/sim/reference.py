@@ -12,12 +12,26 @@ import math
 def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                        floating_dead_zone=0.0, ty=0.25, by=0.00029, td=0.097, dt=0.01,
                        interval=1.0, output_step=0.2, interp="linear", threshold=0.0,
-                       K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True):
+                       K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True,
+                       record=False, reference=None):
+    """``reference``: the settings of the grid inverse's reference governor (a dict of kp, ki,
+    bp, tf, dead_zone, floating_dead_zone; missing ones are Table 1's, filters off)."""
+    rs = dict(kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0, floating_dead_zone=0.0)
+    rs.update(reference or {})
+    a_f_ref = math.exp(-dt / rs["tf"]) if rs["tf"] > 0 else 0.0
     n_sub = int(round(interval / dt))
     m = int(round(output_step / dt))
     a_y = math.exp(-dt / ty)
     a_f = math.exp(-dt / tf) if tf > 0 else 0.0
-    a_q = math.exp(-dt / (0.5 * Tw))
+    tau_q = 0.5 * Tw
+    a_q = math.exp(-dt / tau_q)
+
+    def plant(q0, y0, y1):
+        # tau q' = y - q with y a ramp from y0 to y1 over the step (first-order hold): the
+        # particular solution y0 + s (t - tau) plus the decaying (q0 - y0 + s tau) e^(-t/tau)
+        s = (y1 - y0) / dt
+        return y1 - s * tau_q * (1 - a_q) + (q0 - y0) * a_q
+
     a_g = math.exp(-dt * D / M)
     a_p = math.exp(-dt / tp)
     d_steps = td / dt
@@ -63,12 +77,14 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
     gov = new_gov()
     ref, cl = new_gov(), new_gov()
     q_ref = q_cl = 0.0
+    yr_prev = yc_prev = 0.0  # the plants' GVO at the previous step
     f_cl = df[0]
     w_f = D * df[0]
     # movement counter
     y_prev, direction, cur, count, dist = 0.0, 0, 0.0, 0, 0.0
     s1 = s2 = 0.0
     n_stat = 0
+    samples = []  # the open-loop GVO at every output sample (``record``)
     for i in range(len(df) - 1):
         f0, f1 = df[i], df[i + 1]
         s1 += 50 * f_cl
@@ -83,6 +99,8 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                 fn = f1 if j + 1 == n_sub else f0
             y = gov_step(gov, -fm, kp, ki, bp, a_f, dead_zone, floating_dead_zone)
             if j % m == 0:
+                if record:
+                    samples.append(y)
                 dy = y - y_prev
                 s = (1 if dy > 0 else -1) if abs(dy) > 1e-12 else 0
                 if s != 0 and s == direction:
@@ -94,14 +112,15 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                     direction, cur = s, (abs(dy) if s else 0.0)
                 y_prev = y
             if closed_loop:
-                yr = gov_step(ref, -fm, 1.0, 5 / 12, 0.04, 0.0, 0.0, 0.0)
-                q_ref = a_q * q_ref + (1 - a_q) * yr
+                yr = gov_step(ref, -fm, rs["kp"], rs["ki"], rs["bp"], a_f_ref, rs["dead_zone"],
+                              rs["floating_dead_zone"])
+                q_ref, yr_prev = plant(q_ref, yr_prev, yr), yr
                 pm_ref = K * (3 * q_ref - 2 * yr)
                 w = D / (1 - a_g) * (fn - a_g * fm)      # exact inverse of the discrete grid
                 w_f = a_p * w_f + (1 - a_p) * w           # then the pole 1/(tp s + 1)
                 p_load = pm_ref - w_f
                 yc = gov_step(cl, -f_cl, kp, ki, bp, a_f, dead_zone, floating_dead_zone)
-                q_cl = a_q * q_cl + (1 - a_q) * yc
+                q_cl, yc_prev = plant(q_cl, yc_prev, yc), yc
                 pm = K * (3 * q_cl - 2 * yc)
                 f_cl = a_g * f_cl + (1 - a_g) / D * (pm - p_load)
     if direction != 0 and cur >= threshold:
@@ -109,4 +128,7 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
         dist += cur
     mean = s1 / n_stat
     std = math.sqrt(max(s2 / n_stat - mean * mean, 0.0))
-    return dict(distance_pu=dist, movements=count, freq_mean_offset_hz=-mean, freq_std_hz=std)
+    out = dict(distance_pu=dist, movements=count, freq_mean_offset_hz=-mean, freq_std_hz=std)
+    if record:
+        out["y_open"] = samples
+    return out
