@@ -136,6 +136,15 @@ class StepConfig:
             check_mechanics(mech, cfg)
         return cfg
 
+    @staticmethod
+    def for_delay(dt: float, td: float, mode: str = "exact") -> "StepConfig":
+        """The step dt [s] in ``mode`` with a buffer for the delay ``td`` [s], its length
+        rounded up to a power of two (at least 8 entries): every delay up to that length
+        shares the compiled scan, and a short delay costs a short buffer."""
+        cfg = StepConfig.make(dt, None, mode, 0.0)
+        need = int(math.floor(float(td) / dt + 1e-9)) + 1
+        return StepConfig(cfg.dt, max(8, 1 << max(need - 1, 0).bit_length()), mode)
+
     @property
     def max_delay(self) -> float:
         """The largest delay T_d [s] the buffer holds."""

@@ -9,9 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 TD_MAX_S = 1.0
-"""The largest actuator delay T_d [s] the simulator's delay buffer holds by default (ten times
-Table 1's 0.097 s). The buffer's length is static (it fixes the compiled scan's shapes); the
-delay's value is traced. ``Numerics.max_delay`` raises it for a longer delay."""
+"""The largest actuator delay T_d [s] accepted without saying so (ten times Table 1's
+0.097 s): ``Numerics.max_delay`` raises it. The delay buffer's length is static (it fixes the
+compiled scan's shapes) and the delay's value traced; by default the buffer is sized to the
+actuator's delay, rounded up to a power of two of steps (``governor.buffer_len_for``), so that
+every delay up to that length reuses the compiled scan while a short delay costs a short
+buffer (a 101-entry buffer for 1 s made the plain loop 2.4x slower than the 10-entry one)."""
 
 STOP_TOL = 1e-12
 """A GVO step of at most this [pu of stroke] between output samples is a stop, which ends a
@@ -32,9 +35,10 @@ class Numerics:
     """Movements shorter than this [pu of stroke] are noise, left out of amount and distance."""
     stop_tol: float = STOP_TOL
     """A GVO step of at most this [pu] is a stop, which ends a movement."""
-    max_delay: float = TD_MAX_S
-    """The largest actuator delay T_d the delay buffer holds [s] (``TD_MAX_S``): the
-    buffer's length is static, the delay's value traced. Raise it for a longer delay."""
+    max_delay: "float | None" = None
+    """The largest actuator delay T_d the delay buffer holds [s]: the buffer's length is
+    static, the delay's value traced. None: sized to the actuator's delay (see ``TD_MAX_S``);
+    give a value to fit or vary the delay up to it (e.g. calibration) without recompiling."""
     chunk_intervals: int = 3600
     """Input intervals per compiled call (progress granularity; 1 h of 1 s data)."""
 

@@ -188,7 +188,7 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
     p_all = stack_settings(settings)
     df = validate_inputs(df, p_all, mech, interval_s)
     nxt, valid = sm.chunk_record(df, numerics.chunk_intervals)
-    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop)
+    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop, mech)
     sm.run_inputs(GovernorParams(), cfg, mech=mech, grid=grid, reference=reference)  # checks
     mesh = _resolve_mesh(devices)
     n_dev = 1 if mesh is None else mesh.devices.size

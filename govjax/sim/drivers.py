@@ -118,7 +118,7 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
     True
     """
     df, (nxt, valid) = _prepare(df, interval_s, numerics, params, mech)
-    cfg = make_config(interval_s, numerics, mode, open_loop, closed_loop)
+    cfg = make_config(interval_s, numerics, mode, open_loop, closed_loop, mech)
     ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
     s = _advance(ri, cfg, initial_state(cfg, df[0], grid), nxt, valid, progress)
     s = finalize(cfg, s)
@@ -145,7 +145,7 @@ def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0
     if i0 < 0 or n_win < 1 or i0 + n_win >= df.size:
         raise ValueError(f"window {start_s} s + {duration_s} s is outside the record "
                          f"(0 to {(df.size - 1) * interval_s} s)")
-    cfg = make_config(interval_s, numerics, mode, True, True)
+    cfg = make_config(interval_s, numerics, mode, True, True, mech)
     ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
     s = initial_state(cfg, df[0], grid)
     if i0 > 0:
@@ -225,7 +225,7 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
         validate_inputs(df, GovernorParams(), Mechanics(), interval_s)
     if not (is_traced(params) or is_traced(mech)):
         validate_settings(params, mech)
-    cfg = replace(make_config(interval_s, numerics, mode, True, False), record=True)
+    cfg = replace(make_config(interval_s, numerics, mode, True, False, mech), record=True)
     df = jnp.asarray(df, jnp.float64)
     ri = run_inputs(params, cfg, temperature, mech=mech)
     xs = (df[1:], jnp.ones(df.shape[0] - 1, bool))

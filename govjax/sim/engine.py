@@ -53,7 +53,7 @@ from ..model import grid as gr
 from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
 from ..model.loop import closed_loop_step, grid_inverse_step, plant_grid_step
-from ..model.numerics import Numerics
+from ..model.numerics import TD_MAX_S, Numerics
 from . import indicators as mt
 
 INTERPS = ("hold", "linear")
@@ -100,14 +100,26 @@ def _ratio(a: float, b: float, what: str) -> int:
 
 
 def make_config(interval_s: float, numerics: Numerics = Numerics(), mode: str = "exact",
-                open_loop: bool = True, closed_loop: bool = True) -> SimConfig:
+                open_loop: bool = True, closed_loop: bool = True,
+                mech: "gv.Mechanics | None" = None) -> SimConfig:
     """The static configuration of a scan over a record sampled every ``interval_s`` [s];
     raises ValueError for numerics that do not fit together. The plant's constants are not
-    part of it: they go to ``run_inputs``."""
+    part of it: they go to ``run_inputs``. The delay buffer holds ``numerics.max_delay``; when
+    that is None, the delay of ``mech`` rounded up (``StepConfig.for_delay``), or ``TD_MAX_S``
+    without an actuator or with a traced one (a caller that traces the delay must size the
+    buffer for it)."""
     if numerics.input_interp not in INTERPS:
         raise ValueError(f"input_interp must be one of {INTERPS} in the scan "
                          f"(change-point is applied when loading), got {numerics.input_interp!r}")
-    step = gv.StepConfig.make(numerics.dt, None, mode, numerics.max_delay)
+    if numerics.max_delay is None and mech is not None and not is_traced(mech):
+        td = float(mech.td)
+        if td > TD_MAX_S:
+            raise ValueError(f"the delay Td = {td} s is longer than the delay buffer's default "
+                             f"limit {TD_MAX_S} s: set the largest delay to simulate "
+                             f"(Numerics.max_delay) to at least {td} s")
+        step = gv.StepConfig.for_delay(numerics.dt, td, mode)
+    else:
+        step = gv.StepConfig.make(numerics.dt, None, mode, numerics.max_delay or TD_MAX_S)
     n_sub = _ratio(interval_s, numerics.dt,
                    f"the input interval {interval_s} s must be a whole number of integration "
                    f"steps dt = {numerics.dt} s")

@@ -106,7 +106,7 @@ def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
     df = validate_inputs(df, params, mech, interval_s)
     if not warmup_s >= 0:
         raise ValueError(f"warmup_s = {warmup_s} must be >= 0 s")
-    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop)
+    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop, mech)
     sm.run_inputs(params, cfg, mech=mech, grid=grid, reference=reference)  # checks
     n = df.size - 1
     warm = int(round(warmup_s / interval_s))

@@ -145,7 +145,7 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
     df = validate_inputs(df, params, mech, interval_s)
     need_open = any(o in ("distance_pu", "movements") for o in outputs)
     need_closed = "freq_std_hz" in outputs
-    cfg = make_config(interval_s, numerics, mode, need_open, need_closed)
+    cfg = make_config(interval_s, numerics, mode, need_open, need_closed, mech)
     run_inputs(params, cfg, mech=mech, grid=grid, reference=reference)  # checks the constants
     consts = jax.tree_util.tree_map(lambda v: jnp.asarray(float(v), jnp.float64),
                                     (mech, grid, reference))

@@ -59,11 +59,12 @@ def test_the_settings_in_service_give_back_the_measured_frequency(hour):
 
 def test_new_constants_do_not_recompile(hour):
     df = hour[:301]
-    simulate(df)
+    nu = Numerics(max_delay=1.0)   # a buffer for every delay up to 1 s: one compiled scan
+    simulate(df, numerics=nu)
     before = sm.run_chunk_jit._cache_size()
     for mech, grid, refp in ((MECH, GRID, IN_SERVICE), (Mechanics(td=0.0), GridParams(m=5.0),
                                                          GovernorParams(kp=4.0))):
-        simulate(df, mech=mech, grid=grid, reference=refp)
+        simulate(df, mech=mech, grid=grid, reference=refp, numerics=nu)
     assert sm.run_chunk_jit._cache_size() == before
     cfg = make_config(1.0, Numerics(), "smooth")
     compiles = []
@@ -191,3 +192,15 @@ def test_every_driver_takes_the_plant_and_the_reference_alike(hour):
 
 def b_val(r, k, i):
     return float(np.asarray(getattr(r, k))[i])
+
+
+def test_the_buffer_fits_the_delay_and_gives_what_a_long_one_gives(hour):
+    """Without a stated largest delay the buffer is the actuator's delay rounded up to a power
+    of two of steps (Table 1's 0.097 s at dt 0.01 s needs 10 entries: 16), and gives the same
+    figures as the 1 s buffer."""
+    assert make_config(1.0, mech=Mechanics()).step.buffer_len == 16
+    assert make_config(1.0, mech=MECH).step.buffer_len == 32            # 0.234 s: 24 entries
+    short = simulate(hour[:301], mech=MECH, grid=GRID)
+    long_ = simulate(hour[:301], mech=MECH, grid=GRID, numerics=Numerics(max_delay=1.0))
+    for k in ("distance_pu", "movements", "freq_std_hz"):
+        assert getattr(short, k) == pytest.approx(getattr(long_, k), rel=1e-12, abs=1e-15)

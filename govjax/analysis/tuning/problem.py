@@ -53,11 +53,11 @@ def _proxy_config(interval_s: float, numerics: Numerics, proxy: Proxy, mech: Mec
     """Smooth-mode configuration at the proxy's step (the caller's where it does not divide the
     output step)."""
     try:
-        cfg = make_config(interval_s, replace(numerics, dt=proxy.dt), "smooth")
+        cfg = make_config(interval_s, replace(numerics, dt=proxy.dt), "smooth", mech=mech)
         gv.check_mechanics(mech, cfg.step)
         return cfg
     except ValueError:
-        return make_config(interval_s, numerics, "smooth")
+        return make_config(interval_s, numerics, "smooth", mech=mech)
 
 
 def progress_bar(items, progress: bool, desc: str, unit: str):
@@ -226,7 +226,7 @@ class Problem:
         self.constraints, self.proxy_spec, self.mech, self.grid = constraints, proxy, mech, grid
         self.amount_weight = float(amount_weight)
         self.progress = progress
-        cfg_exact = make_config(interval_s, numerics, "exact")
+        cfg_exact = make_config(interval_s, numerics, "exact", mech=mech)
         gv.check_mechanics(mech, cfg_exact.step)
         gr.validate_grid(grid)
         cfg_proxy = _proxy_config(interval_s, numerics, proxy, mech, grid)
