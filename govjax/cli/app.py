@@ -8,6 +8,7 @@ stderr (so stdout stays clean JSON).
     govjax fcr        [settings] [--tw S] [--product fcr-n|fcr-d-up|fcr-d-down] [--plot PNG] [--json]
     govjax data inspect FILE... [--column NAME] [--unit hz|hz-deviation|mhz-deviation] [--json]
     govjax gvo        GVO_FILE [--plot PNG] [--data PATH --compare-plot PNG] [--json]
+    govjax calibrate  GVO_FILE --data FREQ_FILE --fit ty,by,td [--out PLANT.toml] [--plot PNG]
     govjax report     [--data PATH] [--out DIR] [--quick] [--format-out html|md] [--pareto JSON]
 
 ``--data`` takes a file (CSV/CSV.gz/Parquet), a folder of daily files, a .zip/.7z archive or a
@@ -24,12 +25,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import (data, fcr, gvo, pareto, report, reproduce, simulate, spectrum, trace,
-               tune)
+from . import (calibrate, data, fcr, gvo, pareto, report, reproduce, simulate, spectrum,
+               trace, tune)
 from .options import CLIError, common_options
 
 # one module per command, in the order ``govjax --help`` lists them; each has register(sub, common)
-COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, pareto)
+COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, pareto, calibrate)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,475 @@
+"""Calibration: a unit's hidden constants fitted to its measured guide-vane opening (GVO).
+
+The open-loop governor driven by the measured frequency (paper Figure 4) is simulated and its
+GVO compared with the measured one; the constants named in ``names`` (servo lag ``ty`` [s],
+backlash ``by`` [pu], delay ``td`` [s], and optionally the settings) minimise the mean
+squared residual. Steps (docs/plant.md, "Calibration"):
+
+1. :func:`align`: the two clocks on their overlap (refused when they do not overlap); the
+   simulation starts ``settle_s`` before the GVO when the frequency covers it, and the first
+   ``settle_s`` of the simulation are left out of the residual (the governor settles there from
+   an unknown state); the GVO linearly interpolated onto the simulation's output step. Absolute
+   level: a setpoint jump (a step larger than ``jump_pu`` in one output step) starts a new
+   segment, ``jump_guard_s`` around it left out; one offset per segment is fitted (in closed
+   form: the residual's mean per segment is removed).
+2. :func:`fit`: projected Adam (optax) in box coordinates on the smooth model with a falling
+   temperature, from several starts inside :data:`BOUNDS`; then a few Levenberg-Marquardt
+   (damped Gauss-Newton) steps on the smooth model at the lowest temperature; the residual is
+   confirmed in exact mode.
+3. :func:`uncertainty`: Gauss-Newton covariance ``s^2 (J^T J)^-1`` from the residual Jacobian
+   at the optimum, ``s^2 = RSS / (n - p)`` inflated by ``n / n_eff`` for autocorrelated
+   residuals (``n_eff = n (1 - rho1) / (1 + rho1)``, rho1 the residuals' lag-1
+   autocorrelation); 95 % intervals with Student's t on ``n_eff - p`` degrees of freedom; the
+   correlation matrix; notes where two constants cannot be told apart (|correlation| > 0.9).
+
+:func:`fit` works on any residual function ``residual(theta, mode, temperature)``; the GVO
+model's is :func:`gvo_residual` (through ``govjax.sim.drivers.simulate_gvo``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable, NamedTuple, Optional, Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+
+from .._json import jsonable
+from ..data.gvo import GVORecord
+from ..data.records import DataError, FrequencyRecord, input_for_scan
+from ..data.segments import segments_of
+
+ACTUATOR = ("ty", "by", "td")
+SETTINGS = ("kp", "ki", "bp", "tf", "dead_zone", "floating_dead_zone")
+FIT_NAMES = ACTUATOR + SETTINGS
+BOUNDS = dict(ty=(0.02, 2.0), by=(0.0, 0.005), td=(0.0, 0.5), kp=(0.0, 10.0),
+              ki=(0.01, 5.0), bp=(0.005, 0.2), tf=(0.0, 10.0), dead_zone=(0.0, 0.001),
+              floating_dead_zone=(0.0, 0.002))
+"""Search box of each constant (servo lag [s], backlash total width [pu], delay [s], Kp [pu/pu],
+Ki [1/s], bp [pu/pu], Tf [s], dead-zone half width [pu], floating dead zone total width [pu])."""
+UNITS = dict(ty="s", by="pu", td="s", kp="pu/pu", ki="1/s", bp="pu/pu", tf="s",
+             dead_zone="pu", floating_dead_zone="pu")
+MIN_FIT_S = 600.0
+"""Shortest fitted window [s] (after the settling time) that calibration accepts."""
+FLAT_PU = 2e-4
+"""A GVO whose 1st-99th percentile range is below this [pu of stroke] does not move."""
+CORRELATED = 0.9
+"""|correlation| above which two fitted constants are reported as not told apart."""
+
+
+class FitOptions(NamedTuple):
+    """How the fit searches (defaults sized for two hours of data in about a minute)."""
+
+    starts: int = 3
+    """Number of starts: the starting constants, then points spread inside the box."""
+    iterations: int = 40
+    """Adam steps per start."""
+    learning_rate: float = 0.04
+    """Adam step in box coordinates (0..1 across each constant's bounds)."""
+    temperature_hi: float = 1e-5
+    """Smooth-mode temperature at the first step [pu]."""
+    temperature_lo: float = 1e-7
+    """Smooth-mode temperature at the last step and in the refinement [pu]."""
+    gn_steps: int = 4
+    """Levenberg-Marquardt steps on the smooth model at ``temperature_lo``."""
+    seed: int = 0
+    """Seed of the spread starts."""
+
+
+class CalibrationData(NamedTuple):
+    """The aligned inputs of a calibration."""
+
+    df: np.ndarray
+    """Measured frequency deviation [pu], one sample every ``interval_s`` from ``start``."""
+    interval_s: float
+    """Frequency sampling interval [s]."""
+    scan_interp: str
+    """Input interpolation of the scan (``linear`` or ``hold``)."""
+    interp_used: str
+    """What was done to the input and why."""
+    y: np.ndarray
+    """Measured GVO [pu] at the simulation's output times (0 where not used)."""
+    weight: np.ndarray
+    """1 where a sample enters the residual, 0 in the settling time, jumps and outside."""
+    segment: np.ndarray
+    """Offset segment of each sample (int; setpoint jumps start a new one)."""
+    n_segments: int
+    """Number of offset segments."""
+    start: Optional[pd.Timestamp]
+    """Time of the simulation's first sample (UTC, or None for relative times)."""
+    report: dict
+    """Spans, settling, jumps, resampling: what alignment did."""
+
+
+# ============================================================================ alignment
+def _span(start, n, iv):
+    return (0.0 if start is None else start.value / 1e9), (n - 1) * iv
+
+
+def _longest_overlap(gparts, fsegs):
+    best = None
+    for g in gparts:
+        g0, gl = _span(g.start, g.n, g.interval_s)
+        for f in fsegs:
+            f0, fl = _span(f.start, f.n, f.interval_s)
+            ov = min(g0 + gl, f0 + fl) - max(g0, f0)
+            if best is None or ov > best[0]:
+                best = (ov, g, f, g0, f0)
+    return best
+
+
+def _span_text(start, dur):
+    if start is None:
+        return f"0-{dur:g} s"
+    return f"{start} to {start + pd.Timedelta(seconds=dur)}"
+
+
+def _looks_like_frequency(g: GVORecord, f_hz: np.ndarray) -> Optional[str]:
+    unit = (g.report.get("unit") or {}).get("unit")
+    raw = g.y * 100.0 if unit == "percent" else g.y
+    if not (np.min(raw) >= 45.0 and np.max(raw) <= 55.0 and np.ptp(raw) < 2.0):
+        return None
+    col = str((g.report.get("columns") or {}).get("frequency", ""))
+    named = any(k in col.lower() for k in ("freq", "hz"))
+    n = min(raw.size, f_hz.size)
+    c = (np.corrcoef(raw[:n], f_hz[:n])[0, 1] if n > 2 and raw[:n].std() > 0
+         and f_hz[:n].std() > 0 else 0.0)
+    if named or c > 0.5:
+        return (f"{g.source} looks like a frequency record, not a guide-vane opening (values "
+                f"{np.min(raw):.3f}..{np.max(raw):.3f}, in Hz"
+                + (f", column {col!r}" if named else "") + "): give the GVO log as GVO_FILE "
+                "and the frequency as --data")
+    return None
+
+
+def _segments_of_jumps(y, keep, step_s, jump_pu, guard_s):
+    dy = np.abs(np.diff(y))
+    jumps = np.flatnonzero((dy > jump_pu) & keep[1:] & keep[:-1]) + 1
+    seg = np.zeros(y.size, np.int64)
+    w = keep.astype(np.float64)
+    g = int(math.ceil(guard_s / step_s))
+    for j in jumps:
+        seg[j:] += 1
+        w[max(0, j - g): j + g] = 0.0
+    _, seg = np.unique(seg, return_inverse=True)
+    return seg, w, jumps
+
+
+def align(gvo: GVORecord, freq, *, output_step: float = 0.2, settle_s: float = 300.0,
+          interp: str = "auto", jump_pu: float = 0.005, jump_guard_s: float = 10.0,
+          min_fit_s: float = MIN_FIT_S) -> CalibrationData:
+    """The frequency and the GVO on the simulation's clock (see the module docstring).
+    Raises DataError for clocks that do not overlap, records too short, a flat GVO or a GVO
+    that is really a frequency record."""
+    gparts, fsegs = gvo.segments or (gvo,), segments_of(freq)
+    if (gparts[0].start is None) != (fsegs[0].start is None):
+        raise DataError("the GVO and the frequency record must both have timestamps (or both "
+                        "relative times): their clocks cannot be aligned otherwise")
+    ov, g, f, g0, f0 = _longest_overlap(gparts, fsegs)
+    fake = _looks_like_frequency(g, f.hz)
+    if fake:
+        raise DataError(fake)
+    gspan = _span_text(g.start, (g.n - 1) * g.interval_s)
+    fspan = _span_text(f.start, (f.n - 1) * f.interval_s)
+    if ov <= 0:
+        raise DataError(f"the GVO ({gspan}) and the frequency ({fspan}) do not overlap: give "
+                        "both records over the same period")
+    iv = f.interval_s
+    i0 = max(0, int(math.floor((g0 - settle_s - f0) / iv + 1e-9)))
+    t_sim0 = f0 + i0 * iv
+    t_end = min(g0 + (g.n - 1) * g.interval_s, f0 + (f.n - 1) * iv)
+    i1 = int(math.floor((t_end - f0) / iv + 1e-9))
+    fit_from = max(g0, t_sim0 + settle_s)
+    if t_end - fit_from < min_fit_s or i1 - i0 < 2:
+        raise DataError(f"the GVO ({gspan}) and the frequency ({fspan}) overlap for {ov:g} s, "
+                        f"{max(t_end - fit_from, 0):g} s after the {settle_s:g} s settling time:"
+                        f" calibration needs at least {min_fit_s:g} s after it (give longer "
+                        "records, or a shorter --settle)")
+    sub = FrequencyRecord(f.hz[i0:i1 + 1], iv, None if f.start is None else
+                          f.start + pd.Timedelta(seconds=i0 * iv), f.source, f.report)
+    df, scan_interp, used = input_for_scan(sub, interp)
+    n_out = int(round(iv / output_step)) * (sub.n - 1)
+    t = t_sim0 + np.arange(n_out) * output_step
+    tg = g0 + g.time_s()
+    inside = (t >= tg[0]) & (t <= tg[-1])
+    y = np.where(inside, np.interp(t, tg, g.y), 0.0)
+    keep = inside & (t >= fit_from - 1e-9)
+    seg, w, jumps = _segments_of_jumps(y, keep, output_step, jump_pu, jump_guard_s)
+    yk = y[w > 0]
+    if yk.size < 10 or _flat(yk, seg[w > 0]):
+        raise DataError(f"the GVO does not move over the fitted window (1st-99th percentile "
+                        f"range below {FLAT_PU * 100:g} % of stroke): there is nothing to "
+                        "identify; give a period in which the unit is in frequency control")
+    rep = dict(gvo_span=gspan, frequency_span=fspan, overlap_s=float(ov),
+               simulation_start=_when(sub.start, t_sim0), settle_s=float(settle_s),
+               fitted_from=_when(None if g.start is None else pd.Timestamp(
+                   round(fit_from * 1e9), tz="UTC"), fit_from),
+               fitted_s=float(t_end - fit_from), samples=int((w > 0).sum()),
+               gvo_resampling=f"linear interpolation from {g.interval_s:g} s onto the "
+                              f"{output_step:g} s output step",
+               setpoint_jumps=int(jumps.size), jump_pu=jump_pu, jump_guard_s=jump_guard_s,
+               offsets=f"one offset per segment between setpoint jumps ({len(np.unique(seg))} "
+                       "segment(s)), fitted in closed form (the residual's mean removed)")
+    return CalibrationData(df, iv, scan_interp, used, y, w, seg.astype(np.int32),
+                           int(seg.max()) + 1, sub.start, rep)
+
+
+def _when(ts, secs):
+    return float(secs) if ts is None else str(ts)
+
+
+def _flat(y, seg):
+    parts = [y[seg == s] for s in np.unique(seg)]
+    return all(np.ptp(np.percentile(p, [1, 99])) < FLAT_PU for p in parts if p.size)
+
+
+# ============================================================================ residual
+def centred_residual(r, weight, segment, n_segments):
+    """``weight * (r - offset[segment])`` with the least-squares offset per segment (the
+    weighted mean of ``r`` over it): the residual with the offsets profiled out."""
+    sw = jax.ops.segment_sum(weight, segment, n_segments)
+    sr = jax.ops.segment_sum(weight * r, segment, n_segments)
+    off = sr / jnp.maximum(sw, 1.0)
+    return weight * (r - off[segment])
+
+
+def gvo_residual(data: CalibrationData, names: Sequence[str], params, mech, numerics):
+    """``residual(theta, mode, temperature)``: the centred residual [pu] of the measured GVO
+    against the open-loop governor's (``simulate_gvo``) with the constants ``names`` set to
+    ``theta`` (the rest from ``params``, a GovernorParams, and ``mech``, a Mechanics)."""
+    from dataclasses import replace
+
+    from ..sim import drivers
+
+    nu = replace(numerics, input_interp=data.scan_interp)
+    y, w = jnp.asarray(data.y), jnp.asarray(data.weight)
+    seg = jnp.asarray(data.segment)
+
+    def residual(theta, mode="smooth", temperature=0.0):
+        vals = dict(zip(names, theta))
+        p = params._replace(**{k: v for k, v in vals.items() if k in SETTINGS})
+        m = mech._replace(**{k: v for k, v in vals.items() if k in ACTUATOR})
+        ys = drivers.simulate_gvo(data.df, p, interval_s=data.interval_s, numerics=nu, mech=m,
+                                  mode=mode, temperature=temperature)
+        ys = jnp.asarray(ys)[: y.size]
+        return centred_residual(y - ys, w, seg, data.n_segments)
+
+    return residual
+
+
+# ============================================================================ the fit
+class FitResult(NamedTuple):
+    theta: np.ndarray
+    """Fitted constants, in the order of the names."""
+    residual: np.ndarray
+    """Exact-mode centred residual at ``theta`` [pu]."""
+    jacobian: np.ndarray
+    """Smooth-mode residual Jacobian at ``theta`` (lowest temperature)."""
+    starts: list
+    """Per start: where it began, where it ended, its smooth loss."""
+    simulations: int
+    """Simulations run (a gradient counts as one, a Jacobian as one per constant)."""
+    seconds: float
+    """Wall time of the fit [s]."""
+
+
+def _starts(theta0, lo, hi, k, seed):
+    """The starting constants, then k - 1 Latin-hypercube points in 0.1..0.9 of the box."""
+    u0 = np.clip((theta0 - lo) / np.where(hi > lo, hi - lo, 1.0), 0.0, 1.0)
+    rng = np.random.default_rng(seed)
+    m = max(k - 1, 1)
+    perms = np.array([rng.permutation(m) for _ in range(lo.size)])
+    return [u0] + [0.1 + 0.8 * (perms[:, i] + rng.uniform(size=lo.size)) / m
+                   for i in range(k - 1)]
+
+
+def _adam(loss_grad, u, opt: FitOptions):
+    import optax
+
+    tx = optax.adam(opt.learning_rate)
+    st = tx.init(u)
+    temps = np.geomspace(opt.temperature_hi, opt.temperature_lo, max(opt.iterations, 1))
+    best = (math.inf, u)
+    for T in temps:
+        val, g = loss_grad(u, T)
+        if float(val) < best[0]:
+            best = (float(val), u)
+        upd, st = tx.update(g, st, u)
+        u = jnp.clip(optax.apply_updates(u, upd), 0.0, 1.0)
+    val, _ = loss_grad(u, temps[-1])
+    return (float(val), u) if float(val) <= best[0] else best
+
+
+def _levenberg(res, jac, theta, lo, hi, steps):
+    r = np.asarray(res(theta))
+    lam, n = 1e-3, 1
+    J = np.asarray(jac(theta))
+    for _ in range(steps):
+        A = J.T @ J
+        d = np.diag(A).copy()
+        d[d <= 0] = 1.0
+        try:
+            step = np.linalg.solve(A + lam * np.diag(d), -J.T @ r)
+        except np.linalg.LinAlgError:
+            break
+        cand = np.clip(theta + step, lo, hi)
+        rc = np.asarray(res(cand))
+        n += 1
+        if rc @ rc < r @ r:
+            theta, r, lam = cand, rc, lam / 3
+            J = np.asarray(jac(theta))
+            n += theta.size
+        else:
+            lam *= 10
+    return theta, J, n
+
+
+def fit(residual: Callable, theta0, lo, hi, opt: FitOptions = FitOptions()) -> FitResult:
+    """Minimise the mean squared ``residual(theta, mode, temperature)`` inside ``lo..hi``
+    (the module docstring, step 2)."""
+    t_start = time.perf_counter()
+    theta0, lo, hi = (np.asarray(a, np.float64) for a in (theta0, lo, hi))
+    span = jnp.asarray(np.where(hi > lo, hi - lo, 0.0))
+    lo_j = jnp.asarray(lo)
+
+    def loss_u(u, T):
+        r = residual(lo_j + u * span, "smooth", T)
+        return jnp.mean(r ** 2) / jnp.mean(jnp.asarray(r != 0, r.dtype)).clip(1e-12)
+
+    loss_grad = jax.jit(jax.value_and_grad(loss_u))
+    runs = []
+    for u in _starts(theta0, lo, hi, opt.starts, opt.seed):
+        val, u_end = _adam(loss_grad, jnp.asarray(u), opt)
+        runs.append(dict(start=(lo + u * (hi - lo)).tolist(),
+                         end=np.asarray(lo_j + u_end * span).tolist(), smooth_loss_pu2=val))
+    sims = opt.starts * (opt.iterations + 1)
+    best = min(runs, key=lambda d: d["smooth_loss_pu2"])
+    T = opt.temperature_lo
+    res_s = jax.jit(lambda th: residual(th, "smooth", T))
+    jac = jax.jit(jax.jacfwd(lambda th: residual(th, "smooth", T)))
+    theta, J, n_lm = _levenberg(res_s, jac, np.asarray(best["end"]), lo, hi, opt.gn_steps)
+    r_exact = np.asarray(residual(jnp.asarray(theta), "exact", 0.0))
+    return FitResult(theta, r_exact, J, runs, sims + n_lm + theta.size + 1,
+                     time.perf_counter() - t_start)
+
+
+# ============================================================================ uncertainty
+def effective_n(r: np.ndarray, mask=None) -> tuple[int, float, float]:
+    """(n, lag-1 autocorrelation rho1, n_eff = n (1 - rho1) / (1 + rho1)) of a residual over
+    ``mask`` (default: its nonzero entries; the samples left out are zero)."""
+    x = r[r != 0] if mask is None else r[mask]
+    n = x.size
+    x = x - x.mean()
+    rho = float(np.dot(x[1:], x[:-1]) / max(np.dot(x, x), 1e-300)) if n > 2 else 0.0
+    rho = min(max(rho, 0.0), 0.999)
+    return n, rho, n * (1 - rho) / (1 + rho)
+
+
+def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None) -> dict:
+    """95 % intervals, correlation and notes from the Gauss-Newton curvature (step 3)."""
+    from scipy import stats
+
+    names = list(names)
+    p = len(names)
+    n, rho, n_eff = effective_n(np.asarray(r), mask)
+    rss = float(np.dot(r, r))
+    s2 = rss / max(n - p - n_offsets, 1)
+    cov = s2 * (n / max(n_eff, 1.0)) * np.linalg.pinv(J.T @ J)
+    sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    dof = max(n_eff - p - n_offsets, 1.0)
+    q = float(stats.t.ppf(0.975, dof))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(sd, sd)
+    corr = np.where(np.isfinite(corr), corr, 0.0)
+    notes = [f"uncertainty: Gauss-Newton covariance s^2 (J^T J)^-1 with s^2 = RSS/(n - p - "
+             f"offsets) = {s2:.3g} pu^2 (n = {n}), inflated by n/n_eff = {n / n_eff:.3g} for "
+             f"autocorrelated residuals (n_eff = n (1 - rho1)/(1 + rho1) = {n_eff:.0f}, lag-1 "
+             f"autocorrelation rho1 = {rho:.3f}); 95 % intervals with Student's t on "
+             f"{dof:.0f} degrees of freedom"]
+    for i in range(p):
+        for j in range(i + 1, p):
+            if abs(corr[i, j]) > CORRELATED:
+                notes.append(f"{names[i]} and {names[j]} cannot be told apart in these data "
+                             f"(correlation {corr[i, j]:+.2f}): their sum/trade-off is "
+                             "identified, not each one")
+    return dict(ci95={k: [float(theta[i] - q * sd[i]), float(theta[i] + q * sd[i])]
+                      for i, k in enumerate(names)},
+                std={k: float(sd[i]) for i, k in enumerate(names)},
+                correlation=dict(names=names, matrix=corr.tolist()),
+                n=n, n_eff=float(n_eff), rho1=rho, notes=notes)
+
+
+def reversals(y: np.ndarray, weight: np.ndarray, size_pu: float) -> int:
+    """Direction changes of the measured GVO by more than ``size_pu`` (what backlash needs)."""
+    x = y[weight > 0]
+    if x.size < 3:
+        return 0
+    count, ref, direction = 0, x[0], 0
+    for v in x[1:]:
+        d = v - ref
+        if abs(d) >= size_pu:
+            s = 1 if d > 0 else -1
+            count += direction != 0 and s != direction
+            direction, ref = s, v
+        elif direction and (v - ref) * direction > 0:
+            ref = v
+    return int(count)
+
+
+def calibrate(data: CalibrationData, names: Sequence[str], params, mech, numerics,
+              opt: FitOptions = FitOptions(), bounds: Optional[dict] = None) -> dict:
+    """Fit ``names`` to the aligned data; the result (``fitted``, ``ci95``, ``correlation``,
+    ``rms_residual_pu``, ``rms_before_pu``, ``notes``, ``cost``, ...) as a dict."""
+    names = list(names)
+    bad = [k for k in names if k not in FIT_NAMES]
+    if bad or not names or len(set(names)) != len(names):
+        raise DataError(f"--fit {','.join(names)}: fit one or more distinct names of "
+                        f"{','.join(FIT_NAMES)}")
+    b = dict(BOUNDS, **(bounds or {}))
+    start = dict(params._asdict(), **mech._asdict())
+    theta0 = np.array([float(start[k]) for k in names])
+    lo, hi = (np.array([b[k][i] for k in names], np.float64) for i in (0, 1))
+    residual = gvo_residual(data, names, params, mech, numerics)
+    r0 = np.asarray(residual(jnp.asarray(theta0), "exact", 0.0))
+    fr = fit(residual, theta0, lo, hi, opt)
+    w = data.weight > 0
+    unc = uncertainty(names, fr.theta, fr.residual, fr.jacobian, data.n_segments, w)
+    rms = lambda r: float(np.sqrt(np.sum(r ** 2) / w.sum()))  # noqa: E731
+    notes = unc.pop("notes")
+    for i, k in enumerate(names):
+        if fr.theta[i] <= lo[i] + 1e-6 * (hi[i] - lo[i]) or fr.theta[i] >= hi[i] - 1e-6 * (
+                hi[i] - lo[i]):
+            notes.append(f"{k} = {fr.theta[i]:.4g} {UNITS[k]} is at its bound "
+                         f"{b[k]}: the data push it out of the search box")
+    if "by" in names:
+        k = reversals(data.y, data.weight, 3 * max(float(fr.theta[names.index("by")]), 1e-4))
+        notes.append(f"backlash: the measured GVO reverses {k} times by more than 3 x the "
+                     "fitted backlash (backlash is identified from reversals)")
+        if k < 20:
+            notes.append("backlash: fewer than 20 reversals; its interval is unreliable")
+    return jsonable(dict(
+        fitted={k: float(v) for k, v in zip(names, fr.theta)},
+        start={k: float(v) for k, v in zip(names, theta0)},
+        bounds={k: list(b[k]) for k in names}, units={k: UNITS[k] for k in names},
+        **unc, rms_residual_pu=rms(fr.residual), rms_before_pu=rms(r0),
+        data=data.report, starts=fr.starts, notes=notes,
+        method=dict(fit="projected Adam (optax) in box coordinates on the smooth model, "
+                        f"temperature {opt.temperature_hi:g} -> {opt.temperature_lo:g} pu "
+                        f"over {opt.iterations} steps, {opt.starts} start(s); then "
+                        f"{opt.gn_steps} Levenberg-Marquardt steps at {opt.temperature_lo:g} "
+                        "pu; residual confirmed in exact mode",
+                    residual="measured minus simulated GVO [pu], one offset per segment "
+                             "removed, settling time and setpoint jumps left out",
+                    options=opt._asdict()),
+        cost=dict(simulations=fr.simulations + 1, seconds=fr.seconds),
+        traces=_traces(data, fr.residual, r0, numerics.output_step)))
+
+
+def _traces(data: CalibrationData, r, r0, step_s):
+    """Measured, fitted and starting GVO [pu] (offsets applied) at the fitted samples."""
+    k = np.flatnonzero(data.weight > 0)
+    return dict(t_s=k * step_s, measured=data.y[k], fitted=data.y[k] - r[k],
+                before=data.y[k] - r0[k], start=None if data.start is None else str(data.start))

@@ -1,0 +1,132 @@
+"""``govjax calibrate``: a unit's actuator constants (and settings) fitted to its measured GVO."""
+
+from __future__ import annotations
+
+from ..analysis.calibrate import BOUNDS, FIT_NAMES, FitOptions, align, calibrate
+from ..data.gvo import GVO_UNITS, read_gvo
+from ..data.records import DataError
+from .options import (add_data_options, add_numerics_options, add_plant_options,
+                      add_settings_options, emit, load_record, numerics_from, plant_from,
+                      settings_from)
+
+
+def _names(text: str):
+    names = [x.strip().replace("-", "_") for x in (text or "").split(",") if x.strip()]
+    bad = [x for x in names if x not in FIT_NAMES]
+    if not names or bad or len(set(names)) != len(names):
+        raise DataError(f"--fit {text!r}: give distinct names of {','.join(FIT_NAMES)} "
+                        "separated by commas, e.g. ty,by,td")
+    return names
+
+
+def _window(text):
+    if not text:
+        return None
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise DataError(f"--plot-window {text!r}: give START,LENGTH in seconds from the first "
+                        "fitted sample, e.g. 0,600") from None
+    return a, b
+
+
+def calibrated_plant(plant, fitted: dict, source: str):
+    """The plant with the fitted constants (actuator, settings in service) and its source."""
+    act = plant.actuator._replace(**{k: v for k, v in fitted.items() if k in ("ty", "by", "td")})
+    st = plant.settings._replace(**{k: v for k, v in fitted.items()
+                                    if k not in ("ty", "by", "td")})
+    return plant._replace(actuator=act, settings=st, source=source, overrides=())
+
+
+def run(args):
+    from ..model.plant import plant_dict, plant_to_toml
+
+    names = _names(args.fit)
+    if not args.data:
+        raise DataError("give the measured frequency of the same period with --data FREQ_FILE")
+    g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
+                 unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
+                 start=args.gvo_start, end=args.gvo_end)
+    freq = load_record(args)
+    plant = plant_from(args)
+    params = settings_from(args, plant)
+    nu = numerics_from(args, "linear")
+    data = align(g, freq, output_step=nu.output_step, settle_s=args.settle,
+                 interp=args.input_interp, jump_pu=args.jump)
+    opt = FitOptions(starts=args.starts, iterations=args.iterations)
+    res = calibrate(data, names, params, plant.actuator, nu, opt)
+    traces = res.pop("traces")
+    new = calibrated_plant(plant._replace(settings=params), res["fitted"],
+                           f"calibrated by govjax calibrate on {g.source} with {freq.source}")
+    res["plant"] = plant_dict(new)
+    res["numerics"] = dict(nu.as_dict(), input_interp=data.interp_used,
+                           scan_interp=data.scan_interp)
+    files = []
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as fh:
+            fh.write(plant_to_toml(new))
+        files.append(args.out)
+    if args.plot:
+        from ..report.calibration import plot_calibration
+
+        files.append(plot_calibration(dict(res, traces=traces), args.plot,
+                                      _window(args.plot_window), title=g.source))
+    if files:
+        res["files"] = files
+    text = "\n".join(
+        [f"calibrated on {res['data']['fitted_s']:.0f} s from {res['data']['fitted_from']} "
+         f"({res['data']['samples']} samples every {nu.output_step:g} s)"]
+        + [f"  {k:>18} = {v:.5g} {res['units'][k]}  (95 %: {res['ci95'][k][0]:.4g} .. "
+           f"{res['ci95'][k][1]:.4g})" for k, v in res["fitted"].items()]
+        + [f"RMS residual {res['rms_residual_pu'] * 100:.4f} % of stroke (starting constants: "
+           f"{res['rms_before_pu'] * 100:.4f} %); {res['cost']['simulations']} simulations in "
+           f"{res['cost']['seconds']:.1f} s"]
+        + [f"note: {n}" for n in res["notes"]]
+        + ([f"wrote {', '.join(files)}"] if files else []))
+    emit(args, res, text)
+    return res
+
+
+def _gvo_options(p) -> None:
+    g = p.add_argument_group("measured GVO")
+    g.add_argument("--gvo-column", help="GVO column (default: by name, e.g. 'gvo', 'opening')")
+    g.add_argument("--gvo-time-column", help="time column of the GVO file")
+    g.add_argument("--gvo-unit", choices=list(GVO_UNITS), default="auto",
+                   help="pu (0..1 of stroke) or percent (default: detected, reported)")
+    g.add_argument("--stroke", type=float, help="full stroke in the file's unit (e.g. mm)")
+    g.add_argument("--gvo-max-gap", type=float, default=10.0, metavar="S",
+                   help="interpolate GVO gaps up to S s; longer ones split it (default 10)")
+    g.add_argument("--gvo-start", help="start of the GVO period (timestamp or seconds)")
+    g.add_argument("--gvo-end", help="end of the GVO period")
+
+
+def register(sub, common) -> None:
+    bounds = ", ".join(f"{k} {lo:g}-{hi:g}" for k, (lo, hi) in BOUNDS.items())
+    p = sub.add_parser("calibrate", help="fit the unit's servo lag, backlash and delay (and "
+                                         "settings) to its measured GVO by gradient; write "
+                                         "the calibrated plant file")
+    p.add_argument("file", metavar="GVO_FILE", help="measured GVO (CSV/Parquet, folder, "
+                                                    "archive)")
+    _gvo_options(p)
+    c = p.add_argument_group("calibration")
+    c.add_argument("--fit", default="ty,by,td", metavar="NAMES",
+                   help=f"constants to fit, comma-separated, of {','.join(FIT_NAMES)} (default "
+                        f"ty,by,td); search bounds: {bounds}")
+    c.add_argument("--settle", type=float, default=300.0, metavar="S",
+                   help="settling time left out of the residual: the simulation starts S s "
+                        "before the GVO when the frequency covers it (default 300)")
+    c.add_argument("--jump", type=float, default=0.005, metavar="PU",
+                   help="a GVO step larger than this in one output step is a setpoint change: "
+                        "a new offset from there (default 0.005 pu)")
+    c.add_argument("--starts", type=int, default=FitOptions().starts,
+                   help=f"starts of the gradient search (default {FitOptions().starts})")
+    c.add_argument("--iterations", type=int, default=FitOptions().iterations,
+                   help=f"Adam steps per start (default {FitOptions().iterations})")
+    c.add_argument("--out", metavar="FILE.toml", help="write the calibrated plant file here")
+    c.add_argument("--plot", metavar="FILE.png",
+                   help="write measured vs fitted GVO and the residual here")
+    c.add_argument("--plot-window", metavar="START,LENGTH",
+                   help="window of the plot [s from the first fitted sample] (default 0,600)")
+    add_data_options(p), add_plant_options(p), add_settings_options(p)
+    add_numerics_options(p), common(p)
+    p.set_defaults(func=run)
