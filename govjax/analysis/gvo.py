@@ -98,7 +98,7 @@ def gvo_summary(rec: GVORecord, thresholds=DEFAULT_THRESHOLDS) -> dict:
 
 # ============================================================================ comparison
 def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "auto",
-            warmup_s: float = 600.0, threshold: float = PAPER_THRESHOLD) -> dict:
+            warmup_s: float = 600.0, threshold: float = PAPER_THRESHOLD, plant=None) -> dict:
     """Simulated against measured GVO over the measured GVO's interval (paper Figure 4).
 
     ``freq``: the measured frequency (a FrequencyRecord or SegmentedRecord) covering that
@@ -107,12 +107,14 @@ def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "
     same origin. The simulated open-loop GVO (``params``, default Table 1) is sampled at
     the measured GVO's times (linear interpolation from the output step). Returns the traces
     (as deviations from their own mean) and: RMS difference, correlation, std of each, and
-    movement amount and distance of each at ``threshold``, counted at the measured step."""
+    movement amount and distance of each at ``threshold``, counted at the measured step.
+    ``plant`` (a ``model.plant.Plant``; default Tables 1-2): the actuator's constants."""
     from dataclasses import replace
 
     from ..model.governor import GovernorParams
     from ..data.segments import segments_of
     from ..model.numerics import Numerics
+    from ..model.plant import DEFAULT_PLANT, simulation_kwargs
     from ..sim.drivers import trace
 
     params = GovernorParams() if params is None else params
@@ -150,7 +152,7 @@ def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "
     if n_win < 1:
         raise DataError("the frequency record ends before the GVO interval does")
     tr = trace(df, params, start_s=k0 * iv, duration_s=n_win * iv, interval_s=iv,
-               numerics=nu)
+               numerics=nu, **simulation_kwargs(DEFAULT_PLANT if plant is None else plant))
     t_g = w0 + g.time_s()
     keep = t_g <= tr["t_s"][-1] + 1e-9
     t_g = t_g[keep]

@@ -508,13 +508,16 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
 
 
 # ============================================================================ for govjax report
-def report_front(record, quick: bool = False, progress: bool = False) -> list:
+def report_front(record, quick: bool = False, progress: bool = False, plant=None) -> list:
     """The Pareto front of ``record`` for ``govjax report`` (a list of points with
     ``distance_pu``, ``freq_std_hz``, ``settings`` and ``label``).
 
     The longest segment of a segmented record is used. ``quick``: its first 6 h, dt 0.05 s, a
     3-point front (a first look, seconds); otherwise the default 12-point front with the default
-    numerics (minutes on a week)."""
+    numerics (minutes on a week). ``plant`` (``model.plant.Plant``; default Tables 1-2): the
+    constants and the in-service settings the front is simulated with."""
+    from ..model.plant import DEFAULT_PLANT, simulation_kwargs
+
     rec = max(segments_of(record), key=lambda s: s.duration_s)
     n_points, iterations, numerics, proxy = 12, 30, Numerics(), Proxy()
     if quick:
@@ -526,7 +529,8 @@ def report_front(record, quick: bool = False, progress: bool = False) -> list:
     df, scan_interp, _ = data.input_for_scan(rec, "auto")
     numerics = replace(numerics, input_interp=scan_interp)
     problem = Problem(df, interval_s=rec.interval_s, numerics=numerics, proxy=proxy,
-                      progress=progress)
+                      progress=progress,
+                      **simulation_kwargs(DEFAULT_PLANT if plant is None else plant))
     res = pareto(df, n_points=n_points, iterations=iterations, problem=problem)
     return [dict(distance_pu=p["distance_pu"], freq_std_hz=p["freq_std_hz"],
                  settings=p["settings"], label=str(i + 1)) for i, p in enumerate(res["points"])]

@@ -9,6 +9,10 @@ stderr (so stdout stays clean JSON).
     govjax data inspect FILE... [--column NAME] [--unit hz|hz-deviation|mhz-deviation] [--json]
     govjax gvo        GVO_FILE [--plot PNG] [--data PATH --compare-plot PNG] [--json]
     govjax report     [--data PATH] [--out DIR] [--quick] [--format-out html|md] [--pareto JSON]
+    govjax plant show [--plant FILE] [--ty S ...] [--out FILE.toml] [--json]
+
+Every command that simulates takes ``--plant FILE`` (docs/plant.md) and the flags ``--ty``,
+``--by``, ``--td``, ``--tw``, ``--turbine-k``, ``--grid-m``, ``--grid-d``.
 
 ``--data`` takes a file (CSV/CSV.gz/Parquet), a folder of daily files, a .zip/.7z archive or a
 quoted glob pattern, read by :func:`govjax.data.readers.read_frequency` (layouts: Fingrid, DTU,
@@ -24,12 +28,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import (data, fcr, gvo, pareto, report, reproduce, simulate, spectrum, trace,
+from . import (data, fcr, gvo, pareto, plant, report, reproduce, simulate, spectrum, trace,
                tune)
 from .options import CLIError, common_options
 
 # one module per command, in the order ``govjax --help`` lists them; each has register(sub, common)
-COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, pareto)
+COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, pareto, plant)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -7,19 +7,21 @@ import json
 
 from .._json import jsonable
 from ..analysis.fcr import PRODUCTS, assess, paper_summary
-from ..model.governor import GovernorParams, Mechanics
+from ..model.governor import Mechanics
 from ..model.turbine import HydroTurbine
 from ..report.fcr_text import format_report, format_summary
-from .options import add_settings_options
+from ..model.plant import plant_dict
+from .options import add_plant_options, add_settings_options, plant_from, settings_from
 
 
 def add_arguments(p: argparse.ArgumentParser, with_json: bool = True) -> None:
     m = Mechanics()
     add_settings_options(p)
     g = p.add_argument_group("mechanics")
-    g.add_argument("--by", type=float, default=m.by, help="backlash total width By [pu] (0.00029)")
-    p.add_argument("--tw", type=float, default=1.5, metavar="S",
-                   help="turbine water time constant Tw [s] (1.5; 0 = ideal turbine)")
+    g.add_argument("--by", type=float, help=f"backlash total width By [pu] (the plant's; {m.by})")
+    p.add_argument("--tw", type=float, metavar="S",
+                   help="turbine water time constant Tw [s] (the plant's; 1.5; 0 = ideal turbine)")
+    add_plant_options(p, has_by_tw=True)
     p.add_argument("--product", choices=sorted(PRODUCTS), default="fcr-n")
     p.add_argument("--dt", type=float, default=0.01, help="integration step of the tests [s] (0.01)")
     p.add_argument("--plot", metavar="OUT.png", help="write the Nyquist / performance / test plot")
@@ -42,23 +44,25 @@ def register(subparsers, common=None):
 
 def run(args) -> dict:
     """Handler of ``govjax fcr``: returns the JSON-able result; prints JSON or a table."""
-    if not args.tw >= 0:
+    if args.tw is not None and not args.tw >= 0:
         raise ValueError(f"--tw {args.tw} must be >= 0 s (water time constant; 0 = ideal turbine)")
-    mech = Mechanics(by=args.by)
-    turbine = HydroTurbine(tw=args.tw)
+    ideal = args.tw == 0
+    plant = plant_from(argparse.Namespace(**dict(vars(args), tw=None)) if ideal else args)
+    mech = plant.actuator
+    turbine = HydroTurbine(tw=0.0 if ideal else plant.grid.tw)
     if getattr(args, "paper_tables", False):
         rows = paper_summary(args.product, mech=mech, turbine=turbine, dt=args.dt)
-        res = jsonable(dict(product=args.product, rows=rows))
+        res = jsonable(dict(product=args.product, rows=rows, plant=_plant_json(plant, ideal)))
         if args.json:
             print(json.dumps(res, indent=1))
         else:
             print(format_summary(rows, args.product))
         return res
-    p = GovernorParams(kp=args.kp, ki=args.ki, bp=args.bp, tf=args.tf, dead_zone=args.dead_zone,
-                       floating_dead_zone=args.floating_dead_zone)
+    p = settings_from(args, plant)
     rep = assess(p, args.product, mech=mech, turbine=turbine, dt=args.dt,
                  keep_series=bool(args.plot))
     res = rep.as_dict()
+    res["plant"] = _plant_json(plant, ideal)
     if args.plot:
         from ..report import fcr_figures as fcr_plots
 
@@ -73,3 +77,11 @@ def run(args) -> dict:
             print(f"wrote {args.plot}")
     return res
 
+
+def _plant_json(plant, ideal_turbine: bool) -> dict:
+    """The ``plant`` object; with --tw 0 the tests' turbine is ideal (Tw 0 s)."""
+    d = plant_dict(plant)
+    if ideal_turbine:
+        d["turbine"]["tw_s"] = 0.0
+        d.setdefault("overrides", {})["turbine.tw_s"] = "--tw"
+    return d

@@ -7,9 +7,11 @@ from typing import Optional
 from ..analysis.gvo import DEFAULT_THRESHOLDS, PAPER_THRESHOLD, compare, gvo_summary
 from ..data.records import DataError
 from ..data.gvo import GVO_UNITS, read_gvo
+from ..model.plant import plant_dict
 from ..report.figures import plot_compare, plot_sweep
 from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
                       load_record, numerics_from, settings_from)
+from .options import add_plant_options, plant_from
 
 
 def _thresholds(text: Optional[str]):
@@ -44,13 +46,16 @@ def run(args):
         freq = load_record(args)
 
         nu = numerics_from(args, "linear")
-        c = compare(g, freq, settings_from(args), numerics=nu, interp=args.input_interp,
-                    threshold=args.threshold if args.threshold > 0 else PAPER_THRESHOLD)
+        plant = plant_from(args)
+        c = compare(g, freq, settings_from(args, plant), numerics=nu, interp=args.input_interp,
+                    threshold=args.threshold if args.threshold > 0 else PAPER_THRESHOLD,
+                    plant=plant)
         if args.compare_plot:
             files.append(plot_compare(c, args.compare_plot, title=freq.source))
         if not args.traces:
             c.pop("traces")
         res["compare"] = c
+        res["plant"] = plant_dict(plant)
         text += (f"\nsimulated vs measured over {c['duration_s']:.0f} s from {c['start']}: RMS "
                  f"difference {c['rms_difference_pu'] * 100:.3f} % stroke, correlation "
                  f"{c['correlation']:.2f}; movements {c['simulated']['amount']} vs "
@@ -87,4 +92,5 @@ def register(sub, common) -> None:
     g.add_argument("--traces", action="store_true", help="with --data: include the traces "
                                                          "in the JSON")
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
+    add_plant_options(p)
     p.set_defaults(func=run)

@@ -48,18 +48,67 @@ def add_data_options(p: argparse.ArgumentParser) -> None:
 
 
 def add_settings_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("governor settings (default: the plant's in service; without "
+                             "--plant, Table 1)")
+    g.add_argument("--kp", type=float, help="proportional gain Kp [pu/pu] (Table 1: 1.0)")
+    g.add_argument("--ki", type=float, help="integral gain Ki [1/s] (Table 1: 5/12)")
+    g.add_argument("--bp", type=float, help="permanent droop bp [pu/pu] (Table 1: 0.04)")
+    g.add_argument("--tf", type=float,
+                   help="linear filter time constant Tf [s] (0 = off; Table 1: 0)")
+    g.add_argument("--dead-zone", type=float,
+                   help="dead-zone HALF width E_dz [pu of 50 Hz] (0 = off; 0.0001 = +-5 mHz)")
+    g.add_argument("--floating-dead-zone", type=float,
+                   help="floating-dead-zone TOTAL band width E_fdz [pu] (0 = off; 0.0002 = "
+                        "2x0.01 %%)")
+
+
+def add_plant_options(p: argparse.ArgumentParser, *, has_by_tw: bool = False) -> None:
+    """--plant FILE and the flags that override its constants for one run (``has_by_tw``: the
+    parser already defines --by and --tw, e.g. ``govjax fcr``)."""
+    g = p.add_argument_group("plant (default: the paper's, Tables 1-2; see docs/plant.md)")
+    g.add_argument("--plant", metavar="FILE",
+                   help="plant file (TOML): the unit's settings in service and its actuator, "
+                        "turbine and grid constants (e.g. data/plants/paper.toml)")
+    g.add_argument("--ty", type=float, metavar="S", help="servo-motor lag Ty [s] (0.25)")
+    if not has_by_tw:
+        g.add_argument("--by", type=float, metavar="PU",
+                       help="backlash total width By [pu of stroke] (0.00029)")
+    g.add_argument("--td", type=float, metavar="S", help="pure delay Td [s] (0.097)")
+    if not has_by_tw:
+        g.add_argument("--tw", type=float, metavar="S", help="water time constant Tw [s] (1.5)")
+    g.add_argument("--turbine-k", type=float, metavar="PU",
+                   help="plant gain K of the lumped system [pu] (0.4)")
+    g.add_argument("--grid-m", type=float, metavar="S", help="system inertia M [s] (13)")
+    g.add_argument("--grid-d", type=float, metavar="PU", help="load damping D [pu] (0.5)")
+
+
+def plant_from(args):
+    """The plant of a command: --plant FILE (or Table 1-2) with the flags' overrides."""
+    from ..model.plant import DEFAULT_PLANT, read_plant, with_overrides
+
+    path = getattr(args, "plant", None)
+    plant = read_plant(path) if path else DEFAULT_PLANT
+    return with_overrides(plant, ty=getattr(args, "ty", None), by=getattr(args, "by", None),
+                          td=getattr(args, "td", None), tw=getattr(args, "tw", None),
+                          turbine_k=getattr(args, "turbine_k", None),
+                          grid_m=getattr(args, "grid_m", None),
+                          grid_d=getattr(args, "grid_d", None))
+
+
+def plant_kwargs(plant) -> dict:
+    """Keywords of the simulation drivers for a plant (``model.plant.simulation_kwargs``)."""
+    from ..model.plant import simulation_kwargs
+
+    return simulation_kwargs(plant)
+
+
+def settings_from(args, plant=None):
+    """The settings under study: each settings option given, else the plant's in service."""
     from ..model.governor import GovernorParams
 
-    d = GovernorParams()
-    g = p.add_argument_group("governor settings (Table 1 defaults)")
-    g.add_argument("--kp", type=float, default=d.kp, help="proportional gain Kp [pu/pu] (1.0)")
-    g.add_argument("--ki", type=float, default=d.ki, help="integral gain Ki [1/s] (5/12)")
-    g.add_argument("--bp", type=float, default=d.bp, help="permanent droop bp [pu/pu] (0.04)")
-    g.add_argument("--tf", type=float, default=d.tf, help="linear filter time constant Tf [s] (0 = off)")
-    g.add_argument("--dead-zone", type=float, default=d.dead_zone,
-                   help="dead-zone HALF width E_dz [pu of 50 Hz] (0 = off; 0.0001 = +-5 mHz)")
-    g.add_argument("--floating-dead-zone", type=float, default=d.floating_dead_zone,
-                   help="floating-dead-zone TOTAL band width E_fdz [pu] (0 = off; 0.0002 = 2x0.01 %%)")
+    base = (plant if plant is not None else plant_from(args)).settings
+    return GovernorParams(*[getattr(base, k) if getattr(args, k, None) is None
+                            else getattr(args, k) for k in GovernorParams._fields])
 
 
 def add_numerics_options(p: argparse.ArgumentParser, *, threshold: float = 0.0) -> None:
@@ -74,13 +123,6 @@ def add_numerics_options(p: argparse.ArgumentParser, *, threshold: float = 0.0) 
                    help="GVO sampling step for the movement indicators (0.2 s)")
     g.add_argument("--threshold", type=float, default=threshold, metavar="PU",
                    help=f"movements shorter than this are noise ({threshold:g} pu)")
-
-
-def settings_from(args):
-    from ..model.governor import GovernorParams
-
-    return GovernorParams(kp=args.kp, ki=args.ki, bp=args.bp, tf=args.tf,
-                          dead_zone=args.dead_zone, floating_dead_zone=args.floating_dead_zone)
 
 
 def numerics_from(args, scan_interp: str):

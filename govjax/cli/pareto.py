@@ -6,6 +6,7 @@ import json
 import sys
 
 from ..analysis.pareto import pareto
+from ..model.plant import plant_dict
 from ..report.figures import pareto_front as plot
 from ..report.text import format_front
 from .tune import add_tuner_options, problem_from_args
@@ -24,6 +25,7 @@ def register(subparsers, common=None):
     cli.add_data_options(p)
     cli.add_settings_options(p)
     cli.add_numerics_options(p)
+    cli.add_plant_options(p)
     add_tuner_options(p)
     p.set_defaults(iterations=30)
     p.add_argument("--points", type=int, default=12, metavar="N", help="front points (12)")
@@ -62,6 +64,7 @@ def run(args) -> dict:
                  seed=args.baseline_seed, problem=problem, start=start)
     res["numerics"] = cli.numerics_info(numerics, info)
     res["data"] = info
+    res["plant"] = plant_dict(cli.plant_from(args))
     if args.plot:
         plot(res, args.plot, title=f"Pareto front on {info['source'][:70]}")
         res["files"] = [args.plot]

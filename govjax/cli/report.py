@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from ..report.page import build_report
-from .options import add_data_options, emit, load_record
+from .options import add_data_options, add_plant_options, emit, load_record, plant_from
 
 
 def run(args):
     rec = load_record(args)
     res = build_report(rec, args.out, fmt=args.format_out, quick=args.quick,
-                       progress=args.progress, interp=args.input_interp, pareto=args.pareto)
+                       progress=args.progress, interp=args.input_interp, pareto=args.pareto,
+                       plant=plant_from(args))
     emit(args, res, f"wrote {', '.join(res['files'])} in {res['elapsed_s']:.0f} s")
     return res
 
@@ -26,4 +27,5 @@ def register(sub, common) -> None:
     p.add_argument("--input-interp", choices=["auto", "hold", "linear", "change-point"],
                    default="auto", help="input between samples (default auto)")
     add_data_options(p), common(p)
+    add_plant_options(p)
     p.set_defaults(func=run)

@@ -8,8 +8,9 @@ import os
 from .._json import jsonable
 from ..report.figures import table_chart
 from ..report.tables import markdown
-from .options import (add_data_options, add_numerics_options, emit, load_record, numerics_info,
-                      prepared_input)
+from ..model.plant import plant_dict
+from .options import (add_data_options, add_numerics_options, add_plant_options, emit,
+                      load_record, numerics_info, plant_from, prepared_input)
 
 
 def register(sub, common) -> None:
@@ -17,6 +18,7 @@ def register(sub, common) -> None:
     p.add_argument("--table", type=int, choices=[3, 4], required=True)
     p.add_argument("--out", metavar="DIR", help="write tableN.md, tableN.json and tableN.png here")
     add_data_options(p), add_numerics_options(p, threshold=1e-4), common(p)
+    add_plant_options(p)
     p.set_defaults(func=run)
 
 
@@ -25,9 +27,12 @@ def run(args):
 
     rec = load_record(args)
     df, numerics, info = prepared_input(args, rec)
+    plant = plant_from(args)
     res = reproduce.reproduce_table(args.table, df, interval_s=rec.interval_s, numerics=numerics,
-                                    progress=args.progress, min_segment_s=args.min_segment)
+                                    progress=args.progress, min_segment_s=args.min_segment,
+                                    plant=plant)
     res["data"] = info
+    res["plant"] = plant_dict(plant)
     res["numerics"] = numerics_info(numerics, info)
     md = markdown(res)
     if args.out:

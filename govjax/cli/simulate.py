@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_info, prepared_input, settings_from)
+from .options import add_plant_options, plant_from, plant_kwargs
 
 
 def register(sub, common) -> None:
     p = sub.add_parser("simulate", help="simulate one setting: GV movement and frequency quality")
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
+    add_plant_options(p)
     g = p.add_argument_group("smooth mode and sensitivities")
     g.add_argument("--mode", choices=["exact", "smooth"], default="exact",
                    help="exact (non-smooth, reproduces the paper) or smooth (differentiable)")
@@ -25,10 +27,12 @@ def register(sub, common) -> None:
 def run(args):
     from ..sim import drivers as simulator
     from ..paper.reproduce import settings_dict
+    from ..model.plant import plant_dict
 
     rec = load_record(args)
     df, numerics, info = prepared_input(args, rec)
-    p = settings_from(args)
+    plant = plant_from(args)
+    p = settings_from(args, plant)
     if args.grad and args.mode != "smooth":
         raise CLIError("--grad needs --mode smooth (exact mode is not differentiable)")
     if is_segmented(rec):
@@ -39,23 +43,26 @@ def run(args):
                            f"into {len(rec.segments)} segments: choose one with --start/--end")
         sr = simulate_segments(rec, p, numerics=numerics, inputs=(df, numerics.input_interp),
                                min_segment_s=args.min_segment, mode=args.mode,
-                               temperature=args.temperature, progress=args.progress)
+                               temperature=args.temperature, progress=args.progress,
+                               **plant_kwargs(plant))
         r = sr.total
         res = sr.as_dict()
     else:
         r = simulator.simulate(df, p, interval_s=rec.interval_s, numerics=numerics,
                                mode=args.mode, temperature=args.temperature,
-                               progress=args.progress)
+                               progress=args.progress, **plant_kwargs(plant))
         res = simulator.result_dict(r)
     res.update(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
                mode=args.mode)
+    res["plant"] = plant_dict(plant)
     if args.mode == "smooth":
         res["temperature_pu"] = args.temperature
     if args.grad:
         from ..sim import sensitivity
 
         g = sensitivity.gradients(df, p, interval_s=rec.interval_s, numerics=numerics,
-                                  temperature=args.temperature, method=args.grad_method)
+                                  temperature=args.temperature, method=args.grad_method,
+                                  **plant_kwargs(plant))
         res["grad"] = g["grad"]
         res["grad_units"] = g["units"]
         res["grad_method"] = g["method"]

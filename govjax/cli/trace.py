@@ -5,6 +5,7 @@ from __future__ import annotations
 from ..report.text import settings_text
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_info, prepared_input, settings_from)
+from .options import add_plant_options, plant_from, plant_kwargs
 
 
 def register(sub, common) -> None:
@@ -15,6 +16,7 @@ def register(sub, common) -> None:
     p.add_argument("--out", metavar="PNG", help="write the plot here")
     p.add_argument("--csv", metavar="CSV", help="write the traces here")
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
+    add_plant_options(p)
     p.set_defaults(func=run)
 
 
@@ -22,6 +24,7 @@ def run(args):
     from ..report import figures as plots
     from ..sim import drivers as simulator
     from ..paper.reproduce import settings_dict
+    from ..model.plant import plant_dict
 
     rec = load_record(args)
     at = args.at
@@ -30,11 +33,13 @@ def run(args):
     df, numerics, info = prepared_input(args, rec)
     if args.at != at:
         info["segment_used"] = why
-    p = settings_from(args)
+    plant = plant_from(args)
+    p = settings_from(args, plant)
     tr = simulator.trace(df, p, start_s=at, duration_s=args.duration,
-                         interval_s=rec.interval_s, numerics=numerics)
+                         interval_s=rec.interval_s, numerics=numerics, **plant_kwargs(plant))
     res = dict(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
-               window=dict(start_s=args.at, duration_s=args.duration))
+               window=dict(start_s=args.at, duration_s=args.duration),
+               plant=plant_dict(plant))
     if args.out:
         plots.trace(tr, args.out, title=f"{info['source']}; {settings_text(p)}")
         res["files"] = [args.out]

@@ -7,6 +7,7 @@ import argparse
 from ..analysis.tuning import (DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE, Constraints, Problem, Proxy,
                              Space, parse_bounds, parse_params, split_holdout, tune)
 from ..model import governor as gv
+from ..model.plant import plant_dict
 from ..report.text import format_tune
 from . import options as cli
 
@@ -47,14 +48,15 @@ def problem_from_args(args, df, interval_s: float, numerics):
     """The (Problem, start settings) that ``govjax tune`` and ``govjax pareto`` share: the
     settings options are the start and the untuned values; --params, --bounds, the constraints,
     the proxy and the amount weight as given."""
-    start = cli.settings_from(args)
-    gv.validate_settings(start)
+    plant = cli.plant_from(args)
+    start = cli.settings_from(args, plant)
+    gv.validate_settings(start, plant.actuator)
     space = Space.make(parse_params(args.params), parse_bounds(args.bounds), base=start)
     space.check_start(start)
     problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
                       constraints=Constraints(args.max_response_time, args.fcr),
                       proxy=proxy_from(args), amount_weight=args.amount_weight,
-                      progress=args.progress)
+                      progress=args.progress, **cli.plant_kwargs(plant))
     return problem, start
 
 
@@ -79,6 +81,7 @@ def register(subparsers, common=None):
     cli.add_data_options(p)
     cli.add_settings_options(p)
     cli.add_numerics_options(p)
+    cli.add_plant_options(p)
     add_tuner_options(p)
     g = p.add_argument_group("the bound (one of)")
     m = g.add_mutually_exclusive_group(required=True)
@@ -112,6 +115,7 @@ def run(args) -> dict:
                progress=args.progress, start=start)
     res["numerics"] = cli.numerics_info(numerics, info)
     res["data"] = info
+    res["plant"] = plant_dict(cli.plant_from(args))
     if hold_rec is not None:
         res["holdout"]["data"] = hold_info
     cli.emit(args, res, format_tune(res))

@@ -272,6 +272,8 @@ def plant_to_toml(plant: Plant) -> str:
     text gives back the same constants, settings and unit."""
     lines = [f"# govjax plant file (docs/plant.md); from {plant.source}",
              "# missing keys keep the paper's values (Yang et al. 2016, Tables 1-2)"]
+    if plant.overrides:
+        lines.append("# changed by flags: " + ", ".join(f"{k} ({f})" for k, f in plant.overrides))
     for table, vals in file_values(plant).items():
         lines += ["", f"[{table}]  # {TABLE_DOCS[table]}"]
         for key, v in vals.items():
@@ -307,6 +309,16 @@ def plant_from_dict(d: dict) -> Plant:
                 values[(table, key)] = check_value(table, key, v)
     p = _build(values, d.get("source", DEFAULT_SOURCE))
     return p._replace(overrides=tuple(d.get("overrides", {}).items()))
+
+
+def simulation_kwargs(plant: Plant) -> dict:
+    """Keywords of the simulation drivers (``govjax.sim``) for a plant: its actuator and
+    turbine/grid constants (``mech``, ``grid``) and its in-service settings as the grid
+    inverse's reference governor (``reference``; left out at Table 1, the drivers' default)."""
+    kw = dict(mech=plant.actuator, grid=plant.grid)
+    if plant.settings != DEFAULT_SETTINGS:
+        kw["reference"] = plant.settings
+    return kw
 
 
 def with_overrides(plant: Plant, **flags) -> Plant:

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..model.governor import GovernorParams
 from ..model.numerics import Numerics
+from ..model.plant import DEFAULT_PLANT, Plant, simulation_kwargs
 from ..sim.drivers import result_dict, simulate
 from . import formulas
 from . import tables as paper
@@ -52,14 +53,18 @@ def _formula_columns(table: int, p: GovernorParams) -> dict:
 
 def reproduce_table(table: int, df, *, interval_s: float = 1.0,
                     numerics: Numerics = REPRODUCE_NUMERICS, progress: bool = False,
-                    min_segment_s: float = 60.0) -> dict:
+                    min_segment_s: float = 60.0, plant: Plant = DEFAULT_PLANT) -> dict:
     """Simulate every row of Table ``table`` (3 or 4) on ``df`` [pu] and compare to the paper.
+
+    ``plant``: the actuator, turbine and grid constants and the in-service settings (the grid
+    inverse's reference governor) every row is simulated with (default: Tables 1-2).
 
     ``df`` may be a list of arrays, the segments of a record split by long gaps: each row is
     then simulated segment by segment and summed (:func:`govjax.sim.segments.simulate_dfs`)."""
     if table not in paper.TABLES:
         raise ValueError(f"table must be 3 or 4, got {table!r}")
     rows_in = paper.TABLES[table]
+    kw = simulation_kwargs(plant)
     it = rows_in
     if progress:
         from tqdm.auto import tqdm
@@ -69,10 +74,10 @@ def reproduce_table(table: int, df, *, interval_s: float = 1.0,
         from ..sim.segments import simulate_dfs
 
         sims = [simulate_dfs(df, r.settings, interval_s=interval_s, numerics=numerics,
-                             min_segment_s=min_segment_s).as_dict() for r in it]
+                             min_segment_s=min_segment_s, **kw).as_dict() for r in it]
     else:
-        sims = [result_dict(simulate(df, r.settings, interval_s=interval_s, numerics=numerics))
-                for r in it]
+        sims = [result_dict(simulate(df, r.settings, interval_s=interval_s, numerics=numerics,
+                                     **kw)) for r in it]
     base = sims[0]
     rows = []
     for r, sim in zip(rows_in, sims):

@@ -39,6 +39,7 @@ from ..data.inspect import summary as data_summary
 from ..data import records as _data
 from ..data.records import DataError
 from ..model.governor import GovernorParams
+from ..model.plant import DEFAULT_PLANT, Plant, plant_dict, simulation_kwargs
 from ..paper import reproduce
 from ..sim import drivers as simulator
 from ..data.segments import inputs_for_scan, segments_of
@@ -109,7 +110,7 @@ def _busiest_hour(rec, hour_s: float = 3600.0) -> tuple:
     return best[1], best[2]
 
 
-def _pareto_result(pareto, rec, quick) -> tuple:
+def _pareto_result(pareto, rec, quick, plant) -> tuple:
     """(front for figures.pareto_front or None, where it comes from): the JSON file
     ``pareto`` (the output of ``govjax pareto --json``, a dict with ``front``, or a list of
     points), else the tuner's front of ``rec``."""
@@ -123,14 +124,14 @@ def _pareto_result(pareto, rec, quick) -> tuple:
         return (got if got["points"] else None), f"from {pareto}"
     from ..analysis.pareto import report_front
 
-    pts = report_front(rec, quick=quick)
+    pts = report_front(rec, quick=quick, plant=plant)
     return (dict(points=pts) if pts else None), "the tuner's front of this record"
 
 
-def _table_section(t, rec, df_arg, nu, used, progress, fig_path) -> tuple:
+def _table_section(t, rec, df_arg, nu, used, progress, fig_path, plant) -> tuple:
     """(Table ``t`` on the record with data and numerics as shown, its figure's path)."""
     res = reproduce.reproduce_table(t, df_arg, interval_s=rec.interval_s, numerics=nu,
-                                    progress=progress)
+                                    progress=progress, plant=plant)
     res["data"] = dict(source=rec.source, input_interp_used=used)
     res["numerics"] = dict(res["numerics"], input_interp=used.split(" ")[0])
     return res, plots.table_chart(res, fig_path(f"table{t}"),
@@ -154,7 +155,7 @@ def _spectrum_section(segs, interp, fig_path, figs) -> tuple:
         return None, []
 
 
-def _trace_section(rec, interp, fig_path, figs) -> dict:
+def _trace_section(rec, interp, fig_path, figs, plant) -> dict:
     """The busiest hour traced with the default settings and with the floating dead zone;
     figures into ``figs``."""
     seg, at = _busiest_hour(rec)
@@ -167,7 +168,8 @@ def _trace_section(rec, interp, fig_path, figs) -> dict:
                         ("trace_fdz", GovernorParams(floating_dead_zone=FDZ_SETTING),
                          "floating dead zone 2 x 0.01 % (Table 4)")):
         tr = simulator.trace(df_s, p, start_s=at, duration_s=3600.0,
-                             interval_s=seg.interval_s, numerics=tnu)
+                             interval_s=seg.interval_s, numerics=tnu,
+                             **simulation_kwargs(plant))
         when = (str(seg.start + _dt.timedelta(seconds=at)) if seg.start is not None
                 else f"{at:.0f} s")
         figs[key] = plots.trace(tr, fig_path(key), title=f"{lab}; hour from {when} "
@@ -179,7 +181,7 @@ def _trace_section(rec, interp, fig_path, figs) -> dict:
 
 
 def _contents(rec, fig_path, figs, *, quick, progress, interp, pareto, numerics,
-              tables) -> Contents:
+              tables, plant) -> Contents:
     """Every section's results, the figures drawn into ``figs`` (name -> path)."""
     t_begin = time.perf_counter()
     bar = _Progress(4 + len(tables), progress)
@@ -198,16 +200,16 @@ def _contents(rec, fig_path, figs, *, quick, progress, interp, pareto, numerics,
     for t in tables:
         bar.step(f"Table {t} ({len(segs)} segment(s), {rec.duration_s / 3600:.1f} h)")
         table_res[t], figs[f"table{t}"] = _table_section(
-            t, rec, dfs if len(dfs) > 1 else dfs[0], nu, used, progress, fig_path)
+            t, rec, dfs if len(dfs) > 1 else dfs[0], nu, used, progress, fig_path, plant)
         bar.done()
     bar.step("spectrum")
     period, peaks = _spectrum_section(segs, interp, fig_path, figs)
     bar.done()
     bar.step("hour-long traces")
-    traces = _trace_section(rec, interp, fig_path, figs)
+    traces = _trace_section(rec, interp, fig_path, figs, plant)
     bar.done()
     bar.step("Pareto front")
-    front, pareto_note = _pareto_result(pareto, rec, quick)
+    front, pareto_note = _pareto_result(pareto, rec, quick, plant)
     if front:
         figs["pareto"] = plots.pareto_front(front, fig_path("pareto"), title=(
             "Pareto front: guide-vane wear against frequency quality\n" + pareto_note))
@@ -219,8 +221,9 @@ def _contents(rec, fig_path, figs, *, quick, progress, interp, pareto, numerics,
 
 def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
                  progress: bool = False, interp: str = "auto", pareto: Optional[str] = None,
-                 numerics=None, tables=(3, 4)) -> dict:
-    """Write the report for ``rec`` (FrequencyRecord or SegmentedRecord) into ``out_dir``.
+                 numerics=None, tables=(3, 4), plant: Plant = DEFAULT_PLANT) -> dict:
+    """Write the report for ``rec`` (FrequencyRecord or SegmentedRecord) into ``out_dir``,
+    simulated with ``plant``'s constants and in-service settings (default Tables 1-2).
     Returns a dict with the files written, the summary and the tables (JSON-serialisable)."""
     if fmt not in ("html", "md"):
         raise DataError(f"fmt={fmt!r}: use 'html' or 'md'")
@@ -232,7 +235,7 @@ def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
             return str(Path(tmp) / f"{name}.png" if fmt == "html" else out / f"report_{name}.png")
 
         c = _contents(rec, fig_path, figs, quick=quick, progress=progress, interp=interp,
-                      pareto=pareto, numerics=numerics, tables=tables)
+                      pareto=pareto, numerics=numerics, tables=tables, plant=plant)
         md = _markdown(rec, c, figs, fmt)
         path = out / f"report.{fmt}"
         path.write_text(_html_page(md, figs) if fmt == "html" else md)
@@ -243,7 +246,8 @@ def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
                          tables={str(k): dict(rows=v["rows"], findings=v["findings"])
                                  for k, v in c.tables.items()},
                          dominant_period_s=c.period, traces=c.traces,
-                         pareto=dict(points=n_points, note=c.pareto_note)))
+                         pareto=dict(points=n_points, note=c.pareto_note),
+                         plant=plant_dict(plant)))
 
 
 def _data_rows(rec, s, used) -> list:

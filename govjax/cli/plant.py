@@ -1,0 +1,33 @@
+"""``govjax plant show``: the effective plant (a plant file and the flags' overrides)."""
+
+from __future__ import annotations
+
+from ..model.plant import plant_dict, plant_to_toml
+from .options import add_plant_options, add_settings_options, emit, plant_from, settings_from
+
+
+def run(args):
+    plant = plant_from(args)
+    plant = plant._replace(settings=settings_from(args, plant))  # --kp ... change the file's
+    res = plant_dict(plant)
+    text = plant_to_toml(plant)
+    if args.out:
+        with open(args.out, "w") as fh:
+            fh.write(text)
+        res["files"] = [args.out]
+        text = f"wrote {args.out}"
+    emit(args, res, text.rstrip("\n"))
+    return res
+
+
+def register(sub, common) -> None:
+    p = sub.add_parser("plant", help="the plant simulated: settings in service and the "
+                                     "actuator, turbine and grid constants")
+    psub = p.add_subparsers(dest="plant_command", required=True)
+    q = psub.add_parser("show", help="print the effective plant (a plant file, without --json: "
+                                     "usable as --plant FILE)")
+    q.add_argument("--out", metavar="FILE.toml", help="write the plant file here")
+    add_plant_options(q)
+    add_settings_options(q)
+    common(q)
+    q.set_defaults(func=run, command="plant show")
