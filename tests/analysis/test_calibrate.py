@@ -150,10 +150,15 @@ def test_refuses_a_flat_gvo(tmp_path):
         cal.align(read_gvo(gp), read_frequency(fp), settle_s=120)
 
 
-def test_refuses_a_frequency_file_given_as_gvo(tmp_path):
-    gp, fp = write_logs(tmp_path, 1200)
-    with pytest.raises(DataError, match="looks like a frequency record"):
-        cal.align(read_gvo(fp), read_frequency(fp), settle_s=120)
+@pytest.mark.parametrize("seconds,as_gvo,pattern", [
+    (1200, "frequency", "looks like a frequency record"),   # the frequency file as GVO_FILE
+    (600, "gvo", "at least 600 s"),                          # 480 s after the settling time
+])
+def test_refuses_a_frequency_file_and_a_record_too_short(tmp_path, seconds, as_gvo, pattern):
+    gp, fp = write_logs(tmp_path, seconds)
+    with pytest.raises(DataError, match=pattern):
+        cal.align(read_gvo(fp if as_gvo == "frequency" else gp), read_frequency(fp),
+                  settle_s=120)
 
 
 def test_refuses_clocks_that_do_not_overlap(tmp_path):
@@ -163,12 +168,6 @@ def test_refuses_clocks_that_do_not_overlap(tmp_path):
     with pytest.raises(DataError, match="do not overlap") as e:
         cal.align(g, read_frequency(fp), settle_s=120)
     assert "\n" not in str(e.value) and "11:00" in str(e.value) and "08:00" in str(e.value)
-
-
-def test_refuses_records_too_short(tmp_path):
-    gp, fp = write_logs(tmp_path, 600)
-    with pytest.raises(DataError, match="at least 600 s"):
-        cal.align(read_gvo(gp), read_frequency(fp), settle_s=120)
 
 
 def test_unknown_fit_name_is_refused(tmp_path):
