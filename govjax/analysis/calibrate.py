@@ -16,11 +16,15 @@ squared residual. Steps (docs/plant.md, "Calibration"):
    temperature, from several starts inside :data:`BOUNDS`; then a few Levenberg-Marquardt
    (damped Gauss-Newton) steps on the smooth model at the lowest temperature; the residual is
    confirmed in exact mode.
-3. :func:`uncertainty`: Gauss-Newton covariance ``s^2 (J^T J)^-1`` from the residual Jacobian
-   at the optimum, ``s^2 = RSS / (n - p)`` inflated by ``n / n_eff`` for autocorrelated
-   residuals (``n_eff = n (1 - rho1) / (1 + rho1)``, rho1 the residuals' lag-1
-   autocorrelation); 95 % intervals with Student's t on ``n_eff - p`` degrees of freedom; the
-   correlation matrix; notes where two constants cannot be told apart (|correlation| > 0.9).
+3. :func:`uncertainty`: the Gauss-Newton curvature ``J^T J`` of the residual Jacobian at the
+   optimum in a sandwich ``(J^T J)^-1 S (J^T J)^-1``, ``S`` the Newey-West covariance of the
+   scores ``J_k r_k`` over :func:`bandwidth` lags (the droop loop's time constant): it
+   accounts for autocorrelated residuals and for residuals correlated with the
+   sensitivities (a quantised GVO), where ``s^2 (J^T J)^-1`` with ``s^2 = RSS / (n - p)``
+   (also reported, as the variance inflation against it) is too narrow; 95 % intervals with
+   Student's t on ``n_eff - p`` degrees of freedom (``n_eff = n (1 - rho1) / (1 + rho1)``,
+   rho1 the residuals' lag-1 autocorrelation); the correlation matrix; notes where two
+   constants cannot be told apart (|correlation| > 0.9).
 
 :func:`fit` works on any residual function ``residual(theta, mode, temperature)``; the GVO
 model's is :func:`gvo_residual` (through ``govjax.sim.drivers.simulate_gvo``).
@@ -368,27 +372,50 @@ def effective_n(r: np.ndarray, mask=None) -> tuple[int, float, float]:
     return n, rho, n * (1 - rho) / (1 + rho)
 
 
-def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None) -> dict:
-    """95 % intervals, correlation and notes from the Gauss-Newton curvature (step 3)."""
+def score_covariance(J: np.ndarray, r: np.ndarray, lags: int) -> np.ndarray:
+    """Newey-West long-run covariance of the scores ``J_k r_k`` (Bartlett weights over
+    ``lags`` samples): ``sum_l w_l sum_k s_k s_{k-l}^T``."""
+    sc = J * r[:, None]
+    S = sc.T @ sc
+    for lag in range(1, min(lags, sc.shape[0] - 1) + 1):
+        G = sc[lag:].T @ sc[:-lag]
+        S += (1.0 - lag / (lags + 1.0)) * (G + G.T)
+    return S
+
+
+def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None, lags: int = 0) -> dict:
+    """95 % intervals, correlation and notes from the Gauss-Newton curvature (step 3):
+    the sandwich ``(J^T J)^-1 S (J^T J)^-1`` with ``S`` the Newey-West covariance of the
+    scores over ``lags`` samples (``lags = 0``: ``s^2 J^T J`` with ``s^2 = RSS/(n - p)``, the
+    white-noise Gauss-Newton covariance), scaled by ``n / (n - p - offsets)``."""
     from scipy import stats
 
     names = list(names)
     p = len(names)
-    n, rho, n_eff = effective_n(np.asarray(r), mask)
-    rss = float(np.dot(r, r))
-    s2 = rss / max(n - p - n_offsets, 1)
-    cov = s2 * (n / max(n_eff, 1.0)) * np.linalg.pinv(J.T @ J)
+    r = np.asarray(r, np.float64)
+    mask = (r != 0) if mask is None else np.asarray(mask, bool)
+    n, rho, n_eff = effective_n(r, mask)
+    Jw, rw = np.asarray(J, np.float64)[mask], r[mask]
+    A = np.linalg.pinv(Jw.T @ Jw)
+    dof_n = max(n - p - n_offsets, 1)
+    white = (rw @ rw / dof_n) * A
+    cov = (A @ score_covariance(Jw, rw, lags) @ A) * (n / dof_n) if lags > 0 else white
     sd = np.sqrt(np.clip(np.diag(cov), 0, None))
     dof = max(n_eff - p - n_offsets, 1.0)
     q = float(stats.t.ppf(0.975, dof))
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(sd, sd)
     corr = np.where(np.isfinite(corr), corr, 0.0)
-    notes = [f"uncertainty: Gauss-Newton covariance s^2 (J^T J)^-1 with s^2 = RSS/(n - p - "
-             f"offsets) = {s2:.3g} pu^2 (n = {n}), inflated by n/n_eff = {n / n_eff:.3g} for "
-             f"autocorrelated residuals (n_eff = n (1 - rho1)/(1 + rho1) = {n_eff:.0f}, lag-1 "
-             f"autocorrelation rho1 = {rho:.3f}); 95 % intervals with Student's t on "
-             f"{dof:.0f} degrees of freedom"]
+    infl = np.diag(cov) / np.where(np.diag(white) > 0, np.diag(white), 1.0)
+    notes = [f"uncertainty: Gauss-Newton sandwich (J^T J)^-1 S (J^T J)^-1 at the optimum, S the "
+             f"Newey-West covariance of the scores J_k r_k over {lags} samples (the "
+             "residuals' autocorrelation and their correlation with the sensitivities); "
+             f"against the white-noise s^2 (J^T J)^-1 (s^2 = RSS/(n - p - offsets), n = {n}) it "
+             "inflates the variances by " + ", ".join(
+                 f"{k} {v:.2g}" for k, v in zip(names, infl)) + "; effective n of each "
+             "constant n/inflation; 95 % intervals with Student's t on "
+             f"n_eff - p = {dof:.0f} degrees of freedom (n_eff = n (1 - rho1)/(1 + rho1), "
+             f"lag-1 autocorrelation rho1 = {rho:.3f})"]
     for i in range(p):
         for j in range(i + 1, p):
             if abs(corr[i, j]) > CORRELATED:
@@ -399,7 +426,20 @@ def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None) -> dict:
                       for i, k in enumerate(names)},
                 std={k: float(sd[i]) for i, k in enumerate(names)},
                 correlation=dict(names=names, matrix=corr.tolist()),
-                n=n, n_eff=float(n_eff), rho1=rho, notes=notes)
+                uncertainty=dict(method="Gauss-Newton sandwich with Newey-West scores"
+                                 if lags > 0 else "Gauss-Newton, white residuals",
+                                 lags=int(lags), n=int(n), rho1=rho, n_eff=float(n_eff),
+                                 variance_inflation={k: float(v) for k, v in
+                                                     zip(names, infl)},
+                                 n_eff_per_constant={k: float(n / max(v, 1e-12)) for k, v in
+                                                     zip(names, infl)}),
+                notes=notes)
+
+
+def bandwidth(ki: float, bp: float, step_s: float, n: int) -> int:
+    """Newey-West lags [samples]: the droop loop's time constant 1 / (Ki bp) (60 s with
+    Table 1), the slowest time scale of the governor's sensitivities; at most n / 4."""
+    return int(max(1, min(round(1.0 / (max(ki, 1e-6) * max(bp, 1e-6)) / step_s), n // 4)))
 
 
 def reversals(y: np.ndarray, weight: np.ndarray, size_pu: float) -> int:
@@ -436,7 +476,9 @@ def calibrate(data: CalibrationData, names: Sequence[str], params, mech, numeric
     r0 = np.asarray(residual(jnp.asarray(theta0), "exact", 0.0))
     fr = fit(residual, theta0, lo, hi, opt)
     w = data.weight > 0
-    unc = uncertainty(names, fr.theta, fr.residual, fr.jacobian, data.n_segments, w)
+    vals = dict(start, **dict(zip(names, fr.theta)))
+    lags = bandwidth(vals["ki"], vals["bp"], numerics.output_step, int(w.sum()))
+    unc = uncertainty(names, fr.theta, fr.residual, fr.jacobian, data.n_segments, w, lags)
     rms = lambda r: float(np.sqrt(np.sum(r ** 2) / w.sum()))  # noqa: E731
     notes = unc.pop("notes")
     for i, k in enumerate(names):
@@ -445,9 +487,11 @@ def calibrate(data: CalibrationData, names: Sequence[str], params, mech, numeric
             notes.append(f"{k} = {fr.theta[i]:.4g} {UNITS[k]} is at its bound "
                          f"{b[k]}: the data push it out of the search box")
     if "by" in names:
-        k = reversals(data.y, data.weight, 3 * max(float(fr.theta[names.index("by")]), 1e-4))
-        notes.append(f"backlash: the measured GVO reverses {k} times by more than 3 x the "
-                     "fitted backlash (backlash is identified from reversals)")
+        size = max(float(fr.theta[names.index("by")]), FLAT_PU)
+        k = reversals(data.y, data.weight, size)
+        notes.append(f"backlash: the measured GVO reverses {k} times by more than "
+                     f"{size:.2g} pu (the fitted backlash, at least {FLAT_PU:g}): backlash is "
+                     "identified from reversals")
         if k < 20:
             notes.append("backlash: fewer than 20 reversals; its interval is unreliable")
     return jsonable(dict(
@@ -472,4 +516,5 @@ def _traces(data: CalibrationData, r, r0, step_s):
     """Measured, fitted and starting GVO [pu] (offsets applied) at the fitted samples."""
     k = np.flatnonzero(data.weight > 0)
     return dict(t_s=k * step_s, measured=data.y[k], fitted=data.y[k] - r[k],
-                before=data.y[k] - r0[k], start=None if data.start is None else str(data.start))
+                before=data.y[k] - r0[k], start=None if data.start is None else str(
+                    data.start + pd.Timedelta(seconds=float(k[0] * step_s))))

@@ -57,7 +57,7 @@ def run(args):
     res = calibrate(data, names, params, plant.actuator, nu, opt)
     traces = res.pop("traces")
     new = calibrated_plant(plant._replace(settings=params), res["fitted"],
-                           f"calibrated by govjax calibrate on {g.source} with {freq.source}")
+                           f"govjax calibrate: {g.source} against {freq.source}")
     res["plant"] = plant_dict(new)
     res["numerics"] = dict(nu.as_dict(), input_interp=data.interp_used,
                            scan_interp=data.scan_interp)

@@ -37,7 +37,7 @@ def plot_calibration(result: dict, path, window: Optional[tuple] = None, title: 
     ym, yf = np.asarray(tr["measured"])[keep] * 100, np.asarray(tr["fitted"])[keep] * 100
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(11, 6.5), sharex=True,
                                  gridspec_kw=dict(height_ratios=[1.6, 1]))
-    a1.plot(x, ym, lw=0.9, color="#2ca02c", label="measured GVO")
+    a1.plot(x, ym, lw=2.2, color="#98df8a", label="measured GVO")
     if "before" in tr:
         a1.plot(x, np.asarray(tr["before"])[keep] * 100, lw=0.7, color="#999999", ls="--",
                 label=f"starting constants (RMS {result['rms_before_pu'] * 100:.4f} %)")

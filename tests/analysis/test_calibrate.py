@@ -114,13 +114,15 @@ def test_effective_n_of_an_ar1_residual():
 
 def test_fit_driver_on_a_linear_model_matches_least_squares():
     """The driver around any residual function: on a linear model its optimum and intervals
-    are ordinary least squares' (numpy lstsq and the textbook covariance)."""
+    are ordinary least squares' (numpy lstsq, the textbook covariance, and a Newey-West
+    sandwich written out as a double sum over sample pairs)."""
     import jax.numpy as jnp
 
     rng = np.random.default_rng(3)
-    X = rng.standard_normal((400, 2))
+    n = 300
+    X = rng.standard_normal((n, 2))
     b = np.array([0.7, -0.3])
-    z = X @ b + 0.05 * rng.standard_normal(400)
+    z = X @ b + 0.05 * rng.standard_normal(n)
 
     def residual(theta, mode="smooth", temperature=0.0):
         return jnp.asarray(z) - jnp.asarray(X) @ theta
@@ -129,13 +131,23 @@ def test_fit_driver_on_a_linear_model_matches_least_squares():
                  cal.FitOptions(starts=2, iterations=30, gn_steps=3))
     ls, *_ = np.linalg.lstsq(X, z, rcond=None)
     np.testing.assert_allclose(fr.theta, ls, atol=1e-6)
-    unc = cal.uncertainty(["a", "b"], fr.theta, fr.residual, fr.jacobian, 0,
-                          np.ones(400, bool))
-    s2 = np.sum((z - X @ ls) ** 2) / (400 - 2)
-    sd = np.sqrt(np.diag(s2 * np.linalg.inv(X.T @ X)))
-    rho = unc["rho1"]
-    infl = np.sqrt((1 + rho) / (1 - rho))
-    assert unc["std"]["a"] == pytest.approx(sd[0] * infl, rel=1e-6)
+    e = z - X @ ls
+    A = np.linalg.inv(X.T @ X)
+    mask = np.ones(n, bool)
+    white = cal.uncertainty(["a", "b"], fr.theta, fr.residual, -X, 0, mask, lags=0)
+    sd = np.sqrt(np.diag(e @ e / (n - 2) * A))
+    assert [white["std"]["a"], white["std"]["b"]] == pytest.approx(sd, rel=1e-6)
+    L = 7
+    S = np.zeros((2, 2))
+    for k in range(n):
+        for j in range(max(0, k - L), min(n, k + L + 1)):
+            S += (1 - abs(k - j) / (L + 1)) * np.outer(X[k] * e[k], X[j] * e[j])
+    C = A @ S @ A * n / (n - 2)
+    hac = cal.uncertainty(["a", "b"], fr.theta, fr.residual, -X, 0, mask, lags=L)
+    assert [hac["std"]["a"], hac["std"]["b"]] == pytest.approx(np.sqrt(np.diag(C)), rel=1e-6)
+    q = 1.9679  # Student's t, 97.5 %, ~300 degrees of freedom
+    lo, hi = hac["ci95"]["a"]
+    assert (hi - lo) / 2 == pytest.approx(q * np.sqrt(C[0, 0]), rel=2e-3)
 
 
 def test_refuses_a_flat_gvo(tmp_path):
