@@ -12,7 +12,13 @@ import math
 def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                        floating_dead_zone=0.0, ty=0.25, by=0.00029, td=0.097, dt=0.01,
                        interval=1.0, output_step=0.2, interp="linear", threshold=0.0,
-                       K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True):
+                       K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True,
+                       reference=None):
+    # reference: the grid inverse's reference governor's settings (kp, ki, bp, tf, dead_zone,
+    # floating_dead_zone as a dict; default Table 1, no filter)
+    r_kp, r_ki, r_bp, r_tf, r_dz, r_fdz = (1.0, 5 / 12, 0.04, 0.0, 0.0, 0.0) if reference is None \
+        else (reference[k] for k in ("kp", "ki", "bp", "tf", "dead_zone", "floating_dead_zone"))
+    a_f_ref = math.exp(-dt / r_tf) if r_tf > 0 else 0.0
     n_sub = int(round(interval / dt))
     m = int(round(output_step / dt))
     a_y = math.exp(-dt / ty)
@@ -94,7 +100,7 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                     direction, cur = s, (abs(dy) if s else 0.0)
                 y_prev = y
             if closed_loop:
-                yr = gov_step(ref, -fm, 1.0, 5 / 12, 0.04, 0.0, 0.0, 0.0)
+                yr = gov_step(ref, -fm, r_kp, r_ki, r_bp, a_f_ref, r_dz, r_fdz)
                 q_ref = a_q * q_ref + (1 - a_q) * yr
                 pm_ref = K * (3 * q_ref - 2 * yr)
                 w = D / (1 - a_g) * (fn - a_g * fm)      # exact inverse of the discrete grid
