@@ -383,7 +383,8 @@ def score_covariance(J: np.ndarray, r: np.ndarray, lags: int) -> np.ndarray:
     return S
 
 
-def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None, lags: int = 0) -> dict:
+def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None, lags: int = 0,
+                measurement=None) -> dict:
     """95 % intervals, correlation and notes from the Gauss-Newton curvature (step 3):
     the sandwich ``(J^T J)^-1 S (J^T J)^-1`` with ``S`` the Newey-West covariance of the
     scores over ``lags`` samples (``lags = 0``: ``s^2 J^T J`` with ``s^2 = RSS/(n - p)``, the
@@ -400,17 +401,22 @@ def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None, lags: int = 0
     dof_n = max(n - p - n_offsets, 1)
     white = (rw @ rw / dof_n) * A
     cov = (A @ score_covariance(Jw, rw, lags) @ A) * (n / dof_n) if lags > 0 else white
+    used = "sandwich" if lags > 0 else "white"
+    wd = np.where(np.diag(white) > 0, np.diag(white), 1.0)
+    if measurement is not None and np.mean(np.diag(measurement) / wd) > np.mean(
+            np.diag(cov) / wd):
+        cov, used = measurement, "quantisation bootstrap"
     sd = np.sqrt(np.clip(np.diag(cov), 0, None))
     dof = max(n_eff - p - n_offsets, 1.0)
     q = float(stats.t.ppf(0.975, dof))
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(sd, sd)
     corr = np.where(np.isfinite(corr), corr, 0.0)
-    infl = np.diag(cov) / np.where(np.diag(white) > 0, np.diag(white), 1.0)
-    notes = [f"uncertainty: Gauss-Newton sandwich (J^T J)^-1 S (J^T J)^-1 at the optimum, S the "
-             f"Newey-West covariance of the scores J_k r_k over {lags} samples (the "
-             "residuals' autocorrelation and their correlation with the sensitivities); "
-             f"against the white-noise s^2 (J^T J)^-1 (s^2 = RSS/(n - p - offsets), n = {n}) it "
+    infl = np.diag(cov) / wd
+    notes = [f"uncertainty: {used} covariance (of the Gauss-Newton sandwich (J^T J)^-1 S "
+             f"(J^T J)^-1, S the Newey-West covariance of the scores J_k r_k over {lags} "
+             "samples, and the quantisation bootstrap, the wider); against the white-noise "
+             f"s^2 (J^T J)^-1 (s^2 = RSS/(n - p - offsets), n = {n}) it "
              "inflates the variances by " + ", ".join(
                  f"{k} {v:.2g}" for k, v in zip(names, infl)) + "; effective n of each "
              "constant n/inflation; 95 % intervals with Student's t on "
@@ -426,14 +432,47 @@ def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None, lags: int = 0
                       for i, k in enumerate(names)},
                 std={k: float(sd[i]) for i, k in enumerate(names)},
                 correlation=dict(names=names, matrix=corr.tolist()),
-                uncertainty=dict(method="Gauss-Newton sandwich with Newey-West scores"
-                                 if lags > 0 else "Gauss-Newton, white residuals",
+                uncertainty=dict(method=used,
                                  lags=int(lags), n=int(n), rho1=rho, n_eff=float(n_eff),
                                  variance_inflation={k: float(v) for k, v in
                                                      zip(names, infl)},
                                  n_eff_per_constant={k: float(n / max(v, 1e-12)) for k, v in
                                                      zip(names, infl)}),
                 notes=notes)
+
+
+def resolution(y: np.ndarray) -> float:
+    """The grid a GVO is quantised on [pu] (its smallest step, when nine in ten samples lie
+    on multiples of it), else 0."""
+    dy = np.abs(np.diff(y))
+    dy = dy[dy > 1e-9]
+    if dy.size < 10:
+        return 0.0
+    q = float(np.median(dy[dy <= np.percentile(dy, 5) * (1 + 1e-6)]))
+    k = (y - y[0]) / q
+    return q if np.mean(np.abs(k - np.round(k)) < 0.02) > 0.9 else 0.0
+
+
+def quantisation_covariance(J, fitted, weight, segment, q, noise_pu, draws: int = 200,
+                            seed: int = 0) -> np.ndarray:
+    """Covariance of the constants that quantising the fitted GVO at ``q`` [pu] (a random grid
+    phase, white noise ``noise_pu`` before rounding) causes, to first order: the spread of
+    ``(J^T J)^-1 J^T e`` over ``draws`` such errors ``e`` (offsets removed per segment)."""
+    w = weight > 0
+    Jw = J[w]
+    A = np.linalg.pinv(Jw.T @ Jw)
+    seg = segment[w]
+    cnt = np.bincount(seg).astype(float)
+    rng = np.random.default_rng(seed)
+    d = []
+    for _ in range(draws):
+        ph = rng.uniform(0.0, q)
+        x = fitted[w] + ph + noise_pu * rng.standard_normal(seg.size)
+        e = np.round(x / q) * q - ph - fitted[w]
+        e = e - (np.bincount(seg, e) / np.maximum(cnt, 1))[seg]
+        d.append(A @ (Jw.T @ e))
+    d = np.asarray(d)
+    return d.T @ d / draws
 
 
 def bandwidth(ki: float, bp: float, step_s: float, n: int) -> int:
@@ -478,7 +517,15 @@ def calibrate(data: CalibrationData, names: Sequence[str], params, mech, numeric
     w = data.weight > 0
     vals = dict(start, **dict(zip(names, fr.theta)))
     lags = bandwidth(vals["ki"], vals["bp"], numerics.output_step, int(w.sum()))
-    unc = uncertainty(names, fr.theta, fr.residual, fr.jacobian, data.n_segments, w, lags)
+    q = resolution(data.y[w])
+    meas = None
+    if q > 0:
+        s2 = float(np.sum(fr.residual[w] ** 2) / w.sum())
+        meas = quantisation_covariance(fr.jacobian, data.y - fr.residual, data.weight,
+                                       data.segment, q, math.sqrt(max(s2 - q * q / 12, 0.0)))
+    unc = uncertainty(names, fr.theta, fr.residual, fr.jacobian, data.n_segments, w, lags,
+                      meas)
+    unc["uncertainty"]["resolution_pu"] = q
     rms = lambda r: float(np.sqrt(np.sum(r ** 2) / w.sum()))  # noqa: E731
     notes = unc.pop("notes")
     for i, k in enumerate(names):

@@ -187,3 +187,30 @@ def test_unknown_fit_name_is_refused(tmp_path):
     data = cal.align(read_gvo(gp), read_frequency(fp), settle_s=120)
     with pytest.raises(DataError, match="distinct names"):
         cal.calibrate(data, ["ty", "lag"], GovernorParams(), Mechanics(), Numerics())
+
+
+def test_resolution_of_a_quantised_and_of_a_continuous_gvo():
+    rng = np.random.default_rng(5)
+    y = 0.6 + np.cumsum(rng.normal(0, 3e-4, 5000))
+    assert cal.resolution(np.round(y / 1e-4) * 1e-4) == pytest.approx(1e-4, rel=1e-6)
+    assert cal.resolution(y) == 0.0
+
+
+def test_quantisation_covariance_is_the_spread_of_least_squares_refits():
+    """On a linear model, the first-order quantisation covariance equals the spread of actual
+    least-squares refits (numpy lstsq) of logs quantised with random grid phases."""
+    rng = np.random.default_rng(8)
+    n, q, sn = 2000, 1e-3, 2e-4
+    t = np.arange(n) * 0.2
+    X = np.stack([np.sin(t / 7.0), np.cos(t / 3.0)], axis=1) * 3e-3
+    fitted = X @ np.array([1.0, 0.5]) + 0.4
+    seg, w = np.zeros(n, np.int64), np.ones(n)
+    C = cal.quantisation_covariance(-X, fitted, w, seg, q, sn, draws=400, seed=1)
+    Xc = X - X.mean(0)
+    fits = []
+    for _ in range(400):
+        ph = rng.uniform(0, q)
+        yq = np.round((fitted + ph + sn * rng.standard_normal(n)) / q) * q - ph
+        fits.append(np.linalg.lstsq(Xc, yq - yq.mean(), rcond=None)[0])
+    ref = np.cov(np.asarray(fits).T)
+    np.testing.assert_allclose(np.sqrt(np.diag(C)), np.sqrt(np.diag(ref)), rtol=0.12)
