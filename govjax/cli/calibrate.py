@@ -111,7 +111,8 @@ def register(sub, common) -> None:
     c = p.add_argument_group("calibration")
     c.add_argument("--fit", default="ty,by,td", metavar="NAMES",
                    help=f"constants to fit, comma-separated, of {','.join(FIT_NAMES)} (default "
-                        f"ty,by,td); search bounds: {bounds}")
+                        f"ty,by,td), starting from the plant's (--plant, --ty/--by/--td, the "
+                        f"settings flags); search bounds: {bounds}")
     c.add_argument("--settle", type=float, default=300.0, metavar="S",
                    help="settling time left out of the residual: the simulation starts S s "
                         "before the GVO when the frequency covers it (default 300)")
