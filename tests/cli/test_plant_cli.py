@@ -22,8 +22,11 @@ PAPER = str(PLANTS / "paper.toml")
 WORN = str(PLANTS / "worn_unit_low_inertia.toml")
 T0 = pd.Timestamp("2020-01-01", tz="UTC")
 
-# non-default actuator, turbine and grid constants with the paper's settings in service
+# non-default actuator, turbine and grid constants, and settings in service
 CONSTANTS = """# test plant
+[settings]
+kp = 1.5
+ki = 0.6
 [actuator]
 ty_s = 0.4          # s
 backlash_pu = 0.0006
@@ -190,18 +193,37 @@ def test_plant_file_against_the_independent_simulator(capsys, tmp_path, constant
     got = run_json(capsys, ["simulate", "--data", path, "--plant", constants, "--kp", "2",
                             "--ki", str(10 / 12), "--floating-dead-zone", "0.0002"])
     assert got["numerics"]["input_interp"] == "linear"
+    assert got["settings"]["bp"] == 0.04          # from the in-service settings (Table 1 here)
     df, _, _ = input_for_scan(read_frequency(path), "linear")
     ref = simulate_reference(df, ty=0.4, by=0.0006, td=0.13, Tw=1.9, K=0.55, M=9.5, D=0.8,
-                             **study)
+                             reference=dict(kp=1.5, ki=0.6), **study)
     assert got["distance_pu"] == pytest.approx(ref["distance_pu"], rel=0.02)
     assert got["freq_std_hz"] == pytest.approx(ref["freq_std_hz"], rel=0.02)
     assert got["movements"] == pytest.approx(ref["movements"], rel=0.05)
     # the same model, so in fact to rounding
     assert got["distance_pu"] == pytest.approx(ref["distance_pu"], rel=1e-9)
     assert got["freq_std_hz"] == pytest.approx(ref["freq_std_hz"], rel=1e-9)
+    assert got["movements"] == ref["movements"]
     # and the constants matter: the paper's plant is far from it
     paper = simulate_reference(df, **study)
     assert abs(paper["freq_std_hz"] / ref["freq_std_hz"] - 1) > 0.02
+    assert abs(paper["distance_pu"] / ref["distance_pu"] - 1) > 0.02
+
+
+def test_in_service_settings_give_back_the_measured_frequency(capsys, two_hours):
+    """No settings flags: the governor under study is the one in service, whose frequency was
+    measured; the settings flags default to the file's."""
+    r = run_json(capsys, ["simulate", "--data", two_hours, "--plant", WORN])
+    assert r["settings"]["kp"] == 2.0 and r["settings"]["ki"] == 10 / 12
+    assert r["freq_std_hz"] == pytest.approx(r["measured_std_hz"], rel=0.01)
+    same = run_json(capsys, ["simulate", "--data", two_hours, "--plant", WORN, "--kp", "2",
+                             "--ki", str(10 / 12)])
+    for k in INDICATORS:
+        assert same[k] == r[k], k
+    # Table 1's settings on this plant: weaker than those in service, a larger std
+    weak = run_json(capsys, ["simulate", "--data", two_hours, "--plant", WORN, "--kp", "1",
+                             "--ki", str(5 / 12)])
+    assert weak["freq_std_hz"] > 1.02 * r["freq_std_hz"]
 
 
 # ------------------------------------------------------------------------- every command

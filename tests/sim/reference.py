@@ -13,12 +13,12 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                        floating_dead_zone=0.0, ty=0.25, by=0.00029, td=0.097, dt=0.01,
                        interval=1.0, output_step=0.2, interp="linear", threshold=0.0,
                        K=0.4, Tw=1.5, M=13.0, D=0.5, tp=0.1, closed_loop=True,
-                       reference=None):
-    # reference: the grid inverse's reference governor's settings (kp, ki, bp, tf, dead_zone,
-    # floating_dead_zone as a dict; default Table 1, no filter)
-    r_kp, r_ki, r_bp, r_tf, r_dz, r_fdz = (1.0, 5 / 12, 0.04, 0.0, 0.0, 0.0) if reference is None \
-        else (reference[k] for k in ("kp", "ki", "bp", "tf", "dead_zone", "floating_dead_zone"))
-    a_f_ref = math.exp(-dt / r_tf) if r_tf > 0 else 0.0
+                       record=False, reference=None):
+    """``reference``: the settings of the grid inverse's reference governor (a dict of kp, ki,
+    bp, tf, dead_zone, floating_dead_zone; missing ones are Table 1's, filters off)."""
+    rs = dict(kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0, floating_dead_zone=0.0)
+    rs.update(reference or {})
+    a_f_ref = math.exp(-dt / rs["tf"]) if rs["tf"] > 0 else 0.0
     n_sub = int(round(interval / dt))
     m = int(round(output_step / dt))
     a_y = math.exp(-dt / ty)
@@ -75,6 +75,7 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
     y_prev, direction, cur, count, dist = 0.0, 0, 0.0, 0, 0.0
     s1 = s2 = 0.0
     n_stat = 0
+    samples = []  # the open-loop GVO at every output sample (``record``)
     for i in range(len(df) - 1):
         f0, f1 = df[i], df[i + 1]
         s1 += 50 * f_cl
@@ -89,6 +90,8 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                 fn = f1 if j + 1 == n_sub else f0
             y = gov_step(gov, -fm, kp, ki, bp, a_f, dead_zone, floating_dead_zone)
             if j % m == 0:
+                if record:
+                    samples.append(y)
                 dy = y - y_prev
                 s = (1 if dy > 0 else -1) if abs(dy) > 1e-12 else 0
                 if s != 0 and s == direction:
@@ -100,7 +103,8 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
                     direction, cur = s, (abs(dy) if s else 0.0)
                 y_prev = y
             if closed_loop:
-                yr = gov_step(ref, -fm, r_kp, r_ki, r_bp, a_f_ref, r_dz, r_fdz)
+                yr = gov_step(ref, -fm, rs["kp"], rs["ki"], rs["bp"], a_f_ref, rs["dead_zone"],
+                              rs["floating_dead_zone"])
                 q_ref = a_q * q_ref + (1 - a_q) * yr
                 pm_ref = K * (3 * q_ref - 2 * yr)
                 w = D / (1 - a_g) * (fn - a_g * fm)      # exact inverse of the discrete grid
@@ -115,4 +119,7 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
         dist += cur
     mean = s1 / n_stat
     std = math.sqrt(max(s2 / n_stat - mean * mean, 0.0))
-    return dict(distance_pu=dist, movements=count, freq_mean_offset_hz=-mean, freq_std_hz=std)
+    out = dict(distance_pu=dist, movements=count, freq_mean_offset_hz=-mean, freq_std_hz=std)
+    if record:
+        out["y_open"] = samples
+    return out
