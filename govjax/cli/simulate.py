@@ -67,7 +67,8 @@ def run(args):
 
         g = sensitivity.gradients(df, p, interval_s=rec.interval_s, numerics=numerics,
                                   temperature=args.temperature, method=args.grad_method,
-                                  wrt=_wrt(args.wrt, sensitivity.UNITS), **plant_kwargs(plant))
+                                  wrt=_wrt(args.wrt, sensitivity.UNITS),
+                                  **plant_kwargs(plant))
         res["grad"] = g["grad"]
         res["grad_units"] = g["units"]
         res["grad_method"] = g["method"]

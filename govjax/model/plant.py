@@ -314,11 +314,8 @@ def plant_from_dict(d: dict) -> Plant:
 def simulation_kwargs(plant: Plant) -> dict:
     """Keywords of the simulation drivers (``govjax.sim``) for a plant: its actuator and
     turbine/grid constants (``mech``, ``grid``) and its in-service settings as the grid
-    inverse's reference governor (``reference``; left out at Table 1, the drivers' default)."""
-    kw = dict(mech=plant.actuator, grid=plant.grid)
-    if plant.settings != DEFAULT_SETTINGS:
-        kw["reference"] = plant.settings
-    return kw
+    inverse's reference governor (``reference``)."""
+    return dict(mech=plant.actuator, grid=plant.grid, reference=plant.settings)
 
 
 def with_overrides(plant: Plant, **flags) -> Plant:

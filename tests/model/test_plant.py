@@ -142,4 +142,4 @@ def test_simulation_keywords():
     kw = simulation_kwargs(ODD)
     assert kw["mech"] is ODD.actuator and kw["grid"] is ODD.grid
     assert kw["reference"] == ODD.settings
-    assert "reference" not in simulation_kwargs(DEFAULT_PLANT)
+    assert simulation_kwargs(DEFAULT_PLANT)["reference"] == GovernorParams()

@@ -65,18 +65,25 @@ def _combine(r):
     return jnp.stack([jnp.sum(r.distance_pu), std, jnp.sum(r.movements)])
 
 
+def _plant(plant) -> tuple:
+    """(mech, grid, reference) of a (mech, grid) or (mech, grid, reference) tuple; the
+    reference governor's settings (those in service) default to Table 1."""
+    return tuple(plant) if len(plant) == 3 else (*plant, GovernorParams())
+
+
 def _proxy_one(theta, base, windows, temperature, cfg, names, chunk, plant):
     p = base._replace(**{k: theta[i] for i, k in enumerate(names)})
-    mech, grid = plant
+    mech, grid, reference = _plant(plant)
     r = jax.vmap(lambda d: simulate_traced(p, d, cfg, temperature, chunk_intervals=chunk,
-                                           mech=mech, grid=grid))(windows)
+                                           mech=mech, grid=grid, reference=reference))(windows)
     return _combine(r)
 
 
 @partial(jax.jit, static_argnames=("cfg", "names", "chunk", "with_jac", "plant"))
 def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_jac,
                 plant=(Mechanics(), GridParams())):
-    """``plant``: (actuator, grid), static here (the tuner keeps one plant)."""
+    """``plant``: (actuator, grid[, reference settings]), static here (the tuner keeps one
+    plant)."""
     f = partial(_proxy_one, base=base, windows=windows, temperature=temperature, cfg=cfg,
                 names=names, chunk=chunk, plant=plant)
     if not with_jac:
@@ -92,8 +99,8 @@ def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_j
 
 @partial(jax.jit, static_argnames=("cfg", "chunk", "plant"))
 def exact_batch(p: GovernorParams, df, *, cfg, chunk, plant=(Mechanics(), GridParams())):
-    mech, grid = plant
+    mech, grid, reference = _plant(plant)
     r = jax.vmap(lambda q: simulate_traced(q, df, cfg, 0.0, chunk_intervals=chunk, mech=mech,
-                                           grid=grid))(p)
+                                           grid=grid, reference=reference))(p)
     return jnp.stack([r.distance_pu, r.freq_std_hz, r.movements, r.freq_mean_offset_hz,
                       r.raw_distance_pu], axis=-1)
