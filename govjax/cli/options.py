@@ -95,13 +95,6 @@ def plant_from(args):
                           grid_d=getattr(args, "grid_d", None))
 
 
-def plant_kwargs(plant) -> dict:
-    """Keywords of the simulation drivers for a plant (``model.plant.simulation_kwargs``)."""
-    from ..model.plant import simulation_kwargs
-
-    return simulation_kwargs(plant)
-
-
 def settings_from(args, plant=None):
     """The settings under study: each settings option given, else the plant's in service."""
     from ..model.governor import GovernorParams

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_info, prepared_input, settings_from)
-from .options import add_plant_options, plant_from, plant_kwargs
+from ..model.plant import simulation_kwargs
+from .options import add_plant_options, plant_from
 
 
 def register(sub, common) -> None:
@@ -49,13 +50,13 @@ def run(args):
         sr = simulate_segments(rec, p, numerics=numerics, inputs=(df, numerics.input_interp),
                                min_segment_s=args.min_segment, mode=args.mode,
                                temperature=args.temperature, progress=args.progress,
-                               **plant_kwargs(plant))
+                               **simulation_kwargs(plant))
         r = sr.total
         res = sr.as_dict()
     else:
         r = simulator.simulate(df, p, interval_s=rec.interval_s, numerics=numerics,
                                mode=args.mode, temperature=args.temperature,
-                               progress=args.progress, **plant_kwargs(plant))
+                               progress=args.progress, **simulation_kwargs(plant))
         res = simulator.result_dict(r)
     res.update(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
                mode=args.mode)
@@ -68,7 +69,7 @@ def run(args):
         g = sensitivity.gradients(df, p, interval_s=rec.interval_s, numerics=numerics,
                                   temperature=args.temperature, method=args.grad_method,
                                   wrt=_wrt(args.wrt, sensitivity.UNITS),
-                                  **plant_kwargs(plant))
+                                  **simulation_kwargs(plant))
         res["grad"] = g["grad"]
         res["grad_units"] = g["units"]
         res["grad_method"] = g["method"]

@@ -5,7 +5,8 @@ from __future__ import annotations
 from ..report.text import settings_text
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_info, prepared_input, settings_from)
-from .options import add_plant_options, plant_from, plant_kwargs
+from ..model.plant import simulation_kwargs
+from .options import add_plant_options, plant_from
 
 
 def register(sub, common) -> None:
@@ -36,7 +37,7 @@ def run(args):
     plant = plant_from(args)
     p = settings_from(args, plant)
     tr = simulator.trace(df, p, start_s=at, duration_s=args.duration,
-                         interval_s=rec.interval_s, numerics=numerics, **plant_kwargs(plant))
+                         interval_s=rec.interval_s, numerics=numerics, **simulation_kwargs(plant))
     res = dict(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
                window=dict(start_s=args.at, duration_s=args.duration),
                plant=plant_dict(plant))

@@ -7,7 +7,7 @@ import argparse
 from ..analysis.tuning import (DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE, Constraints, Problem, Proxy,
                              Space, parse_bounds, parse_params, split_holdout, tune)
 from ..model import governor as gv
-from ..model.plant import plant_dict
+from ..model.plant import plant_dict, simulation_kwargs
 from ..report.text import format_tune
 from . import options as cli
 
@@ -56,7 +56,7 @@ def problem_from_args(args, df, interval_s: float, numerics):
     problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
                       constraints=Constraints(args.max_response_time, args.fcr),
                       proxy=proxy_from(args), amount_weight=args.amount_weight,
-                      progress=args.progress, **cli.plant_kwargs(plant))
+                      progress=args.progress, **simulation_kwargs(plant))
     return problem, start
 
 
