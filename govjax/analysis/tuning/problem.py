@@ -94,9 +94,10 @@ class ExactRuns:
     """Exact indicators of settings on the whole record, in vmapped batches, cached by value."""
 
     def __init__(self, df: np.ndarray, cfg, mech: Mechanics, cost: CostCounter,
-                 progress: bool = False, grid: GridParams = GridParams()):
+                 progress: bool = False, grid: GridParams = GridParams(),
+                 reference: GovernorParams = GovernorParams()):
         self.df, self.cfg, self.mech, self.cost, self.progress = df, cfg, mech, cost, progress
-        self.grid = grid
+        self.grid, self.reference = grid, reference
         self.chunk = int(min(3600, df.size - 1))
         self._cache: dict = {}
 
@@ -110,7 +111,7 @@ class ExactRuns:
         p = GovernorParams(*[jnp.asarray([getattr(s, k) for s in pad]) for k in
                              GovernorParams._fields])
         out = np.asarray(exact_batch(p, jnp.asarray(self.df), cfg=self.cfg, chunk=self.chunk,
-                                     plant=(self.mech, self.grid)))
+                                     plant=(self.mech, self.grid, self.reference)))
         for s, row in zip(b, out):
             self._cache[s] = dict(distance_pu=float(row[0]), freq_std_hz=float(row[1]),
                                   movements=float(row[2]), freq_mean_offset_hz=float(row[3]),
@@ -216,7 +217,7 @@ class Problem:
                  space: Optional[Space] = None, constraints: Constraints = Constraints(),
                  proxy: Proxy = Proxy(), mech: Mechanics = Mechanics(),
                  grid: GridParams = GridParams(), amount_weight: float = 0.0,
-                 progress: bool = False):
+                 progress: bool = False, reference: GovernorParams = GovernorParams()):
         df = _validated_record(df)
         if not amount_weight >= 0:
             raise ValueError(f"amount weight {amount_weight} must be >= 0")
@@ -230,10 +231,12 @@ class Problem:
         gv.check_mechanics(mech, cfg_exact.step)
         gr.validate_grid(grid)
         cfg_proxy = _proxy_config(interval_s, numerics, proxy, mech, grid)
+        self.reference_settings = GovernorParams(*[float(v) for v in reference])
         self.proxy_runs = ProxyRuns(df, self.interval_s, proxy, cfg_proxy, self.space,
-                                    (mech, grid))
+                                    (mech, grid, self.reference_settings))
         self.cost = CostCounter((df.size - 1) * cfg_exact.n_sub, self.proxy_runs.steps)
-        self.exact_runs = ExactRuns(df, cfg_exact, mech, self.cost, progress, grid)
+        self.exact_runs = ExactRuns(df, cfg_exact, mech, self.cost, progress, grid,
+                                    self.reference_settings)
         self._surrogate = None
         self._ref_exact = None
         self._ref_proxy = None

@@ -156,14 +156,17 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
          numerics: Numerics = Numerics(), proxy: Proxy = Proxy(), iterations: int = 40,
          rounds: int = 3, amount_weight: float = 0.0, holdout=None, mech: Mechanics = Mechanics(),
          grid: GridParams = GridParams(), progress: bool = False,
-         problem: Optional[Problem] = None, multistart: bool = True) -> dict:
+         problem: Optional[Problem] = None, multistart: bool = True,
+         reference: GovernorParams = GovernorParams()) -> dict:
     """The best setting under one constraint, re-evaluated exactly.
 
     Exactly one of ``max_freq_std`` [Hz] (minimise the GV distance subject to the closed-loop
     frequency std at most this) or ``max_distance`` [pu] (minimise the std subject to the distance
     at most this) must be given; either may be ``"default"``: the default settings' own figure on
     the same data. ``holdout``: an array of df [pu] on which the tuned and the default settings are
-    also evaluated exactly (never used for tuning). ``multistart``: optimise from the middle of
+    also evaluated exactly (never used for tuning). ``mech``, ``grid``, ``reference``: the
+    plant's constants and its settings in service (the grid inverse's reference governor).
+    ``multistart``: optimise from the middle of
     the box as well as from ``start`` (in one batch) and keep the better exact result.
 
     Returns a dict with ``settings`` (kp, ki, tf, dead_zone, floating_dead_zone, bp) and the exact
@@ -179,7 +182,7 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
         problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
                           constraints=Constraints(max_response_time=max_response_time, fcr=fcr),
                           proxy=proxy, mech=mech, grid=grid, amount_weight=amount_weight,
-                          progress=progress)
+                          progress=progress, reference=reference)
     problem.space.check_start(start)
     gv.validate_settings(start, mech)
     eps_s, eps_w = _bound_rel(problem, max_freq_std, max_distance)
@@ -208,16 +211,17 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
         out["holdout"] = evaluate_on(holdout, [GovernorParams(**out["settings"]), GovernorParams()],
                                      ["tuned", "default"], interval_s=problem.interval_s,
                                      numerics=problem.numerics, mech=problem.mech,
-                                     grid=problem.grid)
+                                     grid=problem.grid, reference=problem.reference_settings)
     return out
 
 
 def evaluate_on(df, settings: Sequence[GovernorParams], labels: Sequence[str], *,
                 interval_s: float = 1.0, numerics: Numerics = Numerics(),
-                mech: Mechanics = Mechanics(), grid: GridParams = GridParams()) -> dict:
+                mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
+                reference: GovernorParams = GovernorParams()) -> dict:
     """Exact figures of several settings on another record (e.g. days held out from tuning)."""
     pr = Problem(df, interval_s=interval_s, numerics=numerics, mech=mech, grid=grid,
-                 proxy=Proxy(days=0.25))
+                 proxy=Proxy(days=0.25), reference=reference)
     ex = pr.exact(settings)
     out = {lab: e for lab, e in zip(labels, ex)}
     if "default" in out:
