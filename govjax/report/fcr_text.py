@@ -19,6 +19,7 @@ def format_report(rep: FcrReport) -> str:
         f"Td {rep.mech.td:g} s; turbine {rep.turbine.as_dict()}; dt {rep.dt:g} s",
         f"capacity dP_ss,theoretical = ({pr.df_fcr_hz:g} Hz / 50) / bp = "
         f"{float(pr.capacity_pu(p.bp)):.4g} pu of rated power",
+        _fme_line(rep),
         "",
         f"{'requirement':<8} {'what':<48} {'basis':<10} {'value':>9} {'limit':>12} "
         f"{'result':>6} {'margin':>9}",
@@ -28,8 +29,8 @@ def format_report(rep: FcrReport) -> str:
             lim = f"{r.limit[0]:g}..{r.limit[1]:g}"
         else:
             lim = f"{r.relation} {r.limit:.4g}"
-        lines.append(f"{r.id:<8} {r.name:<48} {r.basis:<10} {r.value:>9.4f} {lim:>12} "
-                     f"{'PASS' if r.passed else 'FAIL':>6} {r.margin:>+9.4f}")
+        lines.append(f"{r.id:<8} {r.name[:48]:<48} {r.basis:<10} {r.value:>9.4f} {lim:>12} "
+                     f"{'PASS' if r.passed else 'FAIL':>6} {r.margin:>+9.4f}  {r.source}")
     if rep.sine is not None:
         lines += ["", "sine tests: normalised unit response F (simulated | linear, no backlash)",
                   f"{'T [s]':>7} {'|F| sim':>9} {'phase sim':>10} {'|F| lin':>9} {'phase lin':>10}"]
@@ -37,9 +38,30 @@ def format_report(rep: FcrReport) -> str:
                                     rep.linear["gain_at_periods"],
                                     rep.linear["phase_deg_at_periods"]):
             lines.append(f"{T:>7.0f} {g:>9.4f} {ph:>9.1f}d {gl:>9.4f} {pl:>9.1f}d")
+    cap = rep.extra.get("capacity")
+    if cap:
+        k_ss = "n/a" if cap["k_ss"] is None else f"{cap['k_ss']:.3f}"
+        lines += ["", f"reduction factors: K_ss {k_ss}, K_dyn {cap['k_dyn']:.3f}, K {cap['k']:.3f} "
+                  f"({'>=' if cap['k_passed'] else '<'} {cap['k_min']:g}); capacity "
+                  f"{cap['capacity_pu']:.4g} pu" + (f" = {cap['capacity_mw']:.3g} MW"
+                                                   if "capacity_mw" in cap else "")]
     verdict = "PASSES" if rep.passed else "FAILS"
     lines += ["", f"simulated tests: {pr.name.upper()} {verdict}"]
     return "\n".join(lines)
+
+
+def _fme_line(rep) -> str:
+    t = rep.extra.get("t_fme_s", 0.0)
+    per = rep.extra.get("periods_s", [])
+    fme = (f"F_FME = 1/(1 + s {t:g} s) applied to Req. 8 and 9" if t
+           else "no F_FME (T_FME 0: externally injected signal)")
+    span = f"; sine periods {min(per):g} ... {max(per):g} s" if per else ""
+    return fme + span
+
+
+_SHORT = {"stability: min |1 + F G_stab|": "|1+FG|",
+          "stability: negative real axis crossings of F G_stab": "axis",
+          "stability: unstable closed-loop poles": "poles"}
 
 
 def format_summary(rows, prod="fcr-n") -> str:
@@ -50,16 +72,20 @@ def format_summary(rows, prod="fcr-n") -> str:
     def head(q):
         b = "sim" if q["basis"] == "simulated" else "lin"
         extra = ""
-        if q["id"] == "Req. 1":
+        if q["id"] == "Req. 1" and " at " in q["name"]:
             extra = " " + q["name"].split(" at ")[-1].split()[0]
-        elif q["id"] == "Req. 4":
-            extra = " P" if "power" in q["name"] else " E"
+        elif q["id"] == "Req. 1b":
+            extra = " " + q["name"][-1]
+        elif q["id"] == "Req. 8":
+            extra = " " + _SHORT.get(q["name"], "")
         return f"{q['id']}{extra} {b}"
 
     freq = [k for k, q in enumerate(reqs) if q["id"] in ("Req. 8", "Req. 9")]
-    lines = [f"{pr.name.upper()}: margins (pass: >= 0; Req. 9 strictly > 0); 'both' = Req. 8 and "
-             "Req. 9 (FCR-N) pass", f"{'setting':<31}" + "".join(f" {head(q):>15}" for q in reqs)
-             + f" {'both sim':>9} {'both lin':>9}"]
+    t_fme = rows[0].get("t_fme_s", 0.0)
+    lines = [f"{pr.name.upper()}: margins (pass: >= 0; Req. 8 axis, Req. 9, Req. 10 strictly > 0); "
+             f"'both' = Req. 8 and Req. 9 pass; T_FME {t_fme:g} s; 'all' = every simulated test",
+             f"{'setting':<31}" + "".join(f" {head(q):>15}" for q in reqs)
+             + f" {'both sim':>9} {'both lin':>9} {'all':>4}"]
     for row in rows:
         qs = row["requirements"]
         cells = "".join(f" {format(q['margin'], '+.3f') + ('    ' if q['passed'] else ' FAIL'):>15}"
@@ -67,5 +93,5 @@ def format_summary(rows, prod="fcr-n") -> str:
         both = {b: all(qs[k]["passed"] for k in freq if qs[k]["basis"] == b)
                 for b in ("simulated", "linear")}
         lines.append(f"{row['label'][:31]:<31}{cells} {'yes' if both['simulated'] else 'no':>9} "
-                     f"{'yes' if both['linear'] else 'no':>9}")
+                     f"{'yes' if both['linear'] else 'no':>9} {'yes' if row['passed'] else 'no':>4}")
     return "\n".join(lines)

@@ -96,30 +96,23 @@ Example
 """
 
 from ...model.turbine import HydroTurbine
-from .assessment import FcrReport, Requirement, assess, paper_settings, paper_summary
-from .linear import (FILTER_MODES, FcrMargins, describing_dead_zone, describing_play,
-                     disturbance_response, fcr_margins, frequency_grid, margins_from_response,
+from .assessment import (FcrReport, Requirement, assess, capacity, closed_loop_check,
+                         largest_k_dyn, paper_settings, paper_summary)
+from .linear import (FILTER_MODES, WIDE_GRID, FcrMargins, axis_crossings, describing_dead_zone,
+                     describing_play, disturbance_response, encirclements, fcr_margins,
+                     frequency_grid, margins_from_response, measurement_response,
                      performance_curve, stability_curve, unit_response)
-from .products import (D_TIME_CONSTANT, F0, FCR_D_PERFORMANCE, FCR_D_STABILITY,
-                       FCR_N_PERFORMANCE, FCR_N_STABILITY, KF, MARGIN_FACTOR, PERIODS, PRODUCTS,
-                       RAMP_RATE_HZ_S, REQ1_BAND, REQ2_FRACTION, REQ2_TIME_S, REQ3_ENERGY_S,
-                       SINE_AMPLITUDE_HZ, STABILITY_RADIUS, STATIONARY_PERIODS, GridModel,
-                       Product, product)
-from .signals import (RAMP_AFTER_S, RAMP_HOLD_S, RAMP_PRE_S, STEADY_WINDOW_S, STEP_SEQUENCE,
-                      evaluate_ramp, evaluate_step_sequence, interpolate_response, ramp_profiles,
-                      ramp_tests, simulate_response, sine_fit, sine_profiles, sine_tests,
-                      step_profile)
+from .products import (CROSSING_LIMIT, D_TIME_CONSTANT, F0, FCR_D_PERFORMANCE, FCR_D_PERIODS,
+                       FCR_D_STABILITY, FCR_N_PERFORMANCE, FCR_N_STABILITY, K_MIN, KF,
+                       MARGIN_FACTOR, PERIODS, PRODUCTS, RAMP_RATE_HZ_S, RAMP_READINGS,
+                       RAMP_SEQUENCE, RAMP_START_HZ, REQ1_BAND, REQ10_LIMIT, REQ2_FRACTION,
+                       REQ2_TIME_S, REQ3_ENERGY_S, REQ4_DELAY_S, REQ4_ENERGY_S, REQ4_WINDOW_S,
+                       SINE_AMPLITUDE_HZ, STABILITY_RADIUS, STATIONARY_PERIODS, T_FME_S,
+                       GridModel, Product, product)
+from .ramps import (REQ4_INTEGRANDS, evaluate_activation, evaluate_deactivation, evaluate_ramps,
+                    evaluate_req1, ramp_profile, ramp_tests, ramp_times, stationary_levels)
+from .signals import (STEADY_WINDOW_S, STEP_SEQUENCE, SineFit, evaluate_sines,
+                      evaluate_step_sequence, fit_sine, interpolate_response, simulate_response,
+                      sine_fit, sine_profiles, sine_tests, step_profile, unwrap_from_longest)
 
-__all__ = [
-    "HydroTurbine", "FcrReport", "Requirement", "assess", "paper_settings", "paper_summary",
-    "FILTER_MODES", "FcrMargins", "describing_dead_zone", "describing_play",
-    "disturbance_response", "fcr_margins", "frequency_grid", "margins_from_response",
-    "performance_curve", "stability_curve", "unit_response",
-    "D_TIME_CONSTANT", "F0", "FCR_D_PERFORMANCE", "FCR_D_STABILITY", "FCR_N_PERFORMANCE",
-    "FCR_N_STABILITY", "KF", "MARGIN_FACTOR", "PERIODS", "PRODUCTS", "RAMP_RATE_HZ_S",
-    "REQ1_BAND", "REQ2_FRACTION", "REQ2_TIME_S", "REQ3_ENERGY_S", "SINE_AMPLITUDE_HZ",
-    "STABILITY_RADIUS", "STATIONARY_PERIODS", "GridModel", "Product", "product",
-    "RAMP_AFTER_S", "RAMP_HOLD_S", "RAMP_PRE_S", "STEADY_WINDOW_S", "STEP_SEQUENCE",
-    "evaluate_ramp", "evaluate_step_sequence", "interpolate_response", "ramp_profiles",
-    "ramp_tests", "simulate_response", "sine_fit", "sine_profiles", "sine_tests", "step_profile",
-]
+__all__ = [name for name in dir() if not name.startswith("_")]

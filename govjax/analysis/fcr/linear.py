@@ -17,8 +17,8 @@ import numpy as np
 from ...model import filters
 from ...model.governor import GovernorParams, Mechanics
 from ...model.turbine import HydroTurbine
-from .products import (D_TIME_CONSTANT, F0, MARGIN_FACTOR, PERIODS, SINE_AMPLITUDE_HZ,
-                       STABILITY_RADIUS, product)
+from .products import (CROSSING_LIMIT, D_TIME_CONSTANT, F0, MARGIN_FACTOR, PERIODS,
+                       SINE_AMPLITUDE_HZ, STABILITY_RADIUS, T_FME_S, product)
 
 
 # ----------------------------------------------------------------------------- describing functions
@@ -99,20 +99,60 @@ def frequency_grid(n: int = 400, periods=(PERIODS[0], PERIODS[-1])):
 
 
 # ----------------------------------------------------------------------------- requirements 8 and 9
+def measurement_response(w, t_fme=T_FME_S):
+    """F_FME(jw) = 1 / (1 + jw T_FME) (§4.4, Eq. 33): the frequency measurement of an internally
+    injected test signal; 1 for T_FME = 0 (an external signal, or equipment already in F)."""
+    return 1.0 / (1.0 + 1j * jnp.asarray(w, jnp.float64) * t_fme)
+
+
 def disturbance_response(w):
     """D(jw) = 1 / (70 jw + 1) (Req. 9)."""
     return 1.0 / (D_TIME_CONSTANT * 1j * jnp.asarray(w, jnp.float64) + 1.0)
 
 
-def stability_curve(f, w, prod="fcr-n"):
-    """|1 + F G_stab| over w (Req. 8)."""
-    return jnp.abs(1.0 + f * product(prod).stability_grid.response(w))
+def stability_curve(f, w, prod="fcr-n", t_fme=0.0):
+    """|1 + F F_FME G_stab| over w (Req. 8, Eq. 10); ``f`` without the measurement lag."""
+    return jnp.abs(1.0 + f * measurement_response(w, t_fme) * product(prod).stability_grid.response(w))
 
 
-def performance_curve(f, w, prod="fcr-n"):
-    """0.95 |G_perf / (1 + F G_perf)| |D| over w (Req. 9: must stay below 1)."""
+def performance_curve(f, w, prod="fcr-n", t_fme=0.0, k_dyn=1.0):
+    """0.95 |G_perf / (1 + (F F_FME / K_dyn) G_perf)| |D| over w (Req. 9: must stay below 1)."""
     g = product(prod).performance_grid.response(w)
-    return MARGIN_FACTOR * jnp.abs(g / (1.0 + f * g) * disturbance_response(w))
+    fm = f * measurement_response(w, t_fme) / k_dyn
+    return MARGIN_FACTOR * jnp.abs(g / (1.0 + fm * g) * disturbance_response(w))
+
+
+def axis_crossings(f, w, prod="fcr-n", t_fme=0.0) -> np.ndarray:
+    """Re of every crossing of the negative real axis by F F_FME G_stab on the grid w (numpy;
+    linear interpolation between grid points; the Req. 8 pass test wants each > -0.5915)."""
+    lo = np.asarray(f) * np.asarray(measurement_response(w, t_fme)) \
+        * np.asarray(product(prod).stability_grid.response(w))
+    im, re = lo.imag, lo.real
+    k = np.nonzero(np.sign(im[:-1]) * np.sign(im[1:]) < 0)[0]
+    x = re[k] + (re[k + 1] - re[k]) * im[k] / (im[k] - im[k + 1])
+    return x[x < 0.0]
+
+
+WIDE_GRID = np.geomspace(1e-5, 1e3, 200_001)
+"""Angular frequencies [rad/s] of the winding-number count (far beyond the tested periods)."""
+
+
+def encirclements(params: GovernorParams, prod="fcr-n", *, mech: Mechanics = Mechanics(),
+                  turbine=HydroTurbine(), t_fme=T_FME_S, filters_mode="describing") -> int:
+    """Clockwise encirclements of -1 by the whole Nyquist curve of F F_FME G_stab, w from -inf to
+    inf: with F and G stable, the number of unstable poles of the closed loop (Nyquist).
+
+    Counted as -2 x the unwrapped change of arg(1 + F G) from w = 1e-5 to 1e3 rad/s over 2 pi:
+    at both ends 1 + F G is real and positive (F(0) G(0) > 0; F G -> 0 at high w).
+    The unit's own loop (F stable) is checked separately (``model.linear.linear_stability``).
+    """
+    w = WIDE_GRID
+    f = np.asarray(unit_response(params, w, mech=mech, turbine=turbine, prod=prod,
+                                 filters_mode=filters_mode))
+    lo = 1.0 + f * np.asarray(measurement_response(w, t_fme)) \
+        * np.asarray(product(prod).stability_grid.response(w))
+    ph = np.unwrap(np.angle(lo))
+    return int(round(-(ph[-1] - ph[0]) / math.pi))
 
 
 def _soft_min(x, temperature):
@@ -130,36 +170,40 @@ class FcrMargins(NamedTuple):
     stability: Any
     """Req. 8: min_w |1 + F G_stab| - 0.43 * 0.95 (in the Nyquist plane's units)."""
     performance: Any
-    """Req. 9: 1 - max_w 0.95 |D G_perf / (1 + F G_perf)| (fraction of the allowed deviation);
-    None for FCR-D (its performance is Req. 2 and 3)."""
+    """Req. 9: 1 - max_w 0.95 |D G_perf / (1 + F G_perf)| (fraction of the allowed deviation)."""
 
 
-def margins_from_response(f, w, prod="fcr-n", temperature=None) -> FcrMargins:
-    """Req. 8 and 9 margins of a given F on the grid w (hard min, or a smooth one)."""
+def margins_from_response(f, w, prod="fcr-n", temperature=None, t_fme=0.0) -> FcrMargins:
+    """Req. 8 (distance) and 9 margins of a given F on the grid w (hard min, or a smooth one);
+    F F_FME with the measurement lag ``t_fme`` [s] (0: ``f`` is used as it is)."""
     pr = product(prod)
-    stab = _soft_min(stability_curve(f, w, pr), temperature) - STABILITY_RADIUS * MARGIN_FACTOR
-    perf = None
-    if pr.performance_grid is not None:
-        perf = _soft_min(1.0 - performance_curve(f, w, pr), temperature)
+    stab = _soft_min(stability_curve(f, w, pr, t_fme), temperature) \
+        - STABILITY_RADIUS * MARGIN_FACTOR
+    perf = _soft_min(1.0 - performance_curve(f, w, pr, t_fme), temperature)
     return FcrMargins(stab, perf)
 
 
 def fcr_margins(params: GovernorParams, prod="fcr-n", *, mech: Mechanics = Mechanics(),
                 turbine=HydroTurbine(), filters_mode: str = "describing", n_grid: int = 400,
-                temperature: Optional[float] = None) -> FcrMargins:
+                temperature: Optional[float] = None, t_fme: float = T_FME_S,
+                mode_shifting: bool = False) -> FcrMargins:
     """Differentiable (jax) Req. 8 stability and Req. 9 performance margins of ``params``.
 
     The linear F(jw) (``unit_response``, no backlash) on a fixed log grid of ``n_grid`` points over
     the tested periods 10 ... 300 s; the minimum over the grid is hard (``temperature=None``;
     its gradient is that of the worst grid point) or the smooth lower bound
     -T logsumexp(-x/T) (``temperature`` in the margin's units, e.g. 0.01). Jit/grad/vmap over
-    ``params``; the other arguments are static.
+    ``params``; the other arguments are static. ``t_fme``: the measurement lag F_FME [s] (the
+    document's default 1 s; 0 leaves it out). FCR-D over 10 ... 70 s (``mode_shifting``: 300 s).
+    The distance to -1 only: the encirclement test is ``encirclements``.
 
     >>> import jax, govjax
     >>> g = jax.grad(lambda kp: fcr_margins(govjax.GovernorParams(kp=kp)).performance)(1.0)
     >>> bool(g > 0)   # a stronger proportional gain helps FCR-N performance
     True
     """
-    w = jnp.asarray(frequency_grid(n_grid))
-    f = unit_response(params, w, mech=mech, turbine=turbine, prod=prod, filters_mode=filters_mode)
-    return margins_from_response(f, w, prod, temperature)
+    pr = product(prod)
+    per = pr.periods(mode_shifting)
+    w = jnp.asarray(frequency_grid(n_grid, (min(per), max(per))))
+    f = unit_response(params, w, mech=mech, turbine=turbine, prod=pr, filters_mode=filters_mode)
+    return margins_from_response(f, w, pr, temperature, t_fme)

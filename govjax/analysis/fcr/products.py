@@ -38,7 +38,28 @@ REQ2_TIME_S = 7.5
 REQ3_ENERGY_S = 3.2
 """Req. 3 (and 4): activated energy in those 7.5 s >= 3.2 s times the theoretical power [s]."""
 REQ1_BAND = (0.95, 1.20)
-"""Req. 1: stationary FCR-N activation within -5 % / +20 % of the theoretical."""
+"""Req. 1 (§3.1.1, §3.1.2): stationary activation within -5 % / +20 % of the theoretical."""
+FCR_D_PERIODS = PERIODS[:7]
+"""Req. 9 for FCR-D without mode shifting (§3.2, test programme): the periods 10 ... 70 s."""
+T_FME_S = 1.0
+"""T_FME, the frequency-measurement lag F_FME = 1/(1 + s T_FME) of an internally injected test
+signal (§4.4, Eq. 33; the document's default 1 s) [s]."""
+CROSSING_LIMIT = -(1.0 - STABILITY_RADIUS * MARGIN_FACTOR)
+"""Req. 8 (§3.2): every crossing of the negative real axis by F G_stab at Re > -0.5915."""
+REQ4_DELAY_S = 4.4
+"""Req. 4 (§3.1.2, Fig. 5): t_n = start of ramp 1 + 4.4 s [s]."""
+REQ4_WINDOW_S = 40.0
+"""Req. 4: the running integral is taken over [t_n, t_n + 40 s] [s]."""
+REQ4_ENERGY_S = 2.5
+"""Req. 4: the running integral of (dP - ref) stays <= 2.5 s dP_th [s]."""
+REQ4_REF_FRACTION = 0.5
+"""Req. 4: ref = min(|dP(t_n)|, 0.5 dP_th)."""
+REQ10_LIMIT = 1.0
+"""Req. 10 (§3.4.1): residual / sine norm ratio of the sine fit < 1."""
+K_MIN = {"fcr-n": 0.9, "fcr-d-up": 0.75, "fcr-d-down": 0.75}
+"""Smallest reduction factor K with which a product still qualifies (§3.1.1, §3.1.2, Eq. 3, 5)."""
+K_SS_FRACTION = 0.95
+"""Reading: K_ss = min(1, dP_meas / (0.95 dP_th)) (the Req. 1 lower band)."""
 
 
 @dataclass(frozen=True)
@@ -84,11 +105,19 @@ class Product:
     """Centre of the sine tests [Hz]."""
     direction: int
     """+1: activates upwards (for a falling frequency), -1 downwards, 0 both (FCR-N)."""
-    band_hz: tuple
-    """Frequencies fed to the governor are clipped to this band (see the package's Reading)."""
+    band_hz: Optional[tuple]
+    """Frequencies fed to the governor are clipped to this band; None: not clipped (FCR-D: the
+    unit delivers FCR-N and FCR-D with one droop, §3.6.1; see the package's Reading)."""
     stability_grid: GridModel
     performance_grid: Optional[GridModel]
-    """Req. 9 grid; None where the product's performance is the ramp tests (FCR-D)."""
+    """Req. 9 grid (Tab. 7)."""
+
+    def periods(self, mode_shifting: bool = False) -> tuple:
+        """The sine-test periods [s] of the product (§3.2, Tab. 6): FCR-N all ten, FCR-D 10 ... 70 s
+        (and 90, 150, 300 s in the high-stability mode when the unit shifts modes)."""
+        if self.direction == 0 or mode_shifting:
+            return PERIODS
+        return FCR_D_PERIODS
 
     def capacity_pu(self, bp):
         """dP_ss,theoretical = (df_FCR / 50) / bp [pu of rated power] (static turbine gain 1)."""
@@ -102,9 +131,29 @@ class Product:
 
 PRODUCTS = {
     "fcr-n": Product("fcr-n", 0.1, 50.0, 0, (49.9, 50.1), FCR_N_STABILITY, FCR_N_PERFORMANCE),
-    "fcr-d-up": Product("fcr-d-up", 0.4, 49.7, 1, (49.5, 49.9), FCR_D_STABILITY, None),
-    "fcr-d-down": Product("fcr-d-down", 0.4, 50.3, -1, (50.1, 50.5), FCR_D_STABILITY, None),
+    "fcr-d-up": Product("fcr-d-up", 0.4, 49.7, 1, None, FCR_D_STABILITY, FCR_D_PERFORMANCE),
+    "fcr-d-down": Product("fcr-d-down", 0.4, 50.3, -1, None, FCR_D_STABILITY, FCR_D_PERFORMANCE),
 }
+
+
+RAMP_SEQUENCE = (
+    # (start [s], printed end [s], rate [Hz/s], target of FCR-D up [Hz], hold to [s])
+    (30.0, 33.1, 0.14, 49.45, 34.9),
+    (34.9, 39.9, 0.09, 49.9, 90.0),
+    (90.0, 91.7, 0.24, 49.5, 390.0),
+    (390.0, 391.7, 0.24, 49.9, 690.0),
+    (690.0, 693.8, 0.24, 49.0, 750.0),
+    (750.0, 754.2, 0.24, 50.0, 1050.0),
+    (1050.0, 1050.8, 0.24, 49.7, 1350.0),
+    (1350.0, 1350.4, 0.24, 49.89, 1650.0),
+)
+"""FCR-D fast-ramp sequence (§3.1.2, Tab. 4), ramps 1 ... 8 after 30 s at 49.9 Hz (ramp 0);
+FCR-D down mirrors the targets about 50 Hz."""
+RAMP_START_HZ = 49.9
+"""Ramp 0: the sequence starts settled at 49.9 Hz (FCR-D down 50.1 Hz)."""
+RAMP_READINGS = ("rate", "printed")
+"""Tab. 4's ramp times: "rate" (reading A, each ramp from its rate and target) or "printed"
+(reading B, the printed end times, i.e. rates 0.145, 0.375, 0.475 Hz/s for ramps 1, 7, 8)."""
 
 
 def product(name) -> Product:
