@@ -44,6 +44,13 @@ def test_grid_models_static_gain_and_time_constant():
     assert abs(np.angle(g, deg=True) + 45) < 1e-9
 
 
+def test_grid_static_gains_are_the_digest_check_values():
+    """G(0) = 14.29 / 26.09 / 8.63 / 15.76 (N perf, N stab, D perf, D stab; FCR.md §3.3)."""
+    for grid, g0 in ((fcr.FCR_N_PERFORMANCE, 14.29), (fcr.FCR_N_STABILITY, 26.09),
+                     (fcr.FCR_D_PERFORMANCE, 8.63), (fcr.FCR_D_STABILITY, 15.76)):
+        assert abs(complex(grid.response(0.0)) - g0) < 0.005
+
+
 def test_ideal_proportional_unit_requirements_by_hand():
     """F = 1 (power follows the frequency instantly, theoretical droop)."""
     f = np.ones_like(W)
@@ -78,8 +85,24 @@ def test_first_order_lag_unit_requirements_by_hand():
     # 0.385 of -1 at T ~ 17 s: fails Req. 8 by a little
     assert m.stability < 0 < m.performance
     assert abs(float(m.stability) + 0.0232) < 1e-4
-    # FCR-D has no frequency-domain performance requirement here (Req. 2-3 instead)
-    assert fcr.margins_from_response(f, W, "fcr-d-up").performance is None
+    # FCR-D's Req. 9 uses its own grid (1450 MW per 0.4 Hz, Tab. 7)
+    kd, taud = 3625 * 50 / 42000 / 0.5, 2 * (190000 / 42000) / 0.5
+    bd = 1 + 1j * W * taud
+    perf_d = np.max(0.95 * np.abs(kd * a / (a * bd + kd)) / np.abs(1 + 70j * W))
+    assert abs(float(fcr.margins_from_response(f, W, "fcr-d-up").performance)
+               - (1 - perf_d)) < 1e-12
+
+
+def test_measurement_lag_by_hand():
+    """F_FME = 1/(1 + jw T): with F = 1 and T_FME = 1 s the loop is K/((1 + jw)(1 + jw tau))."""
+    f = np.ones_like(W)
+    k, tau = 6000 * 50 / 23000 / 0.5, 2 * (120000 / 23000) / 0.5
+    a, b = 1 + 1j * W, 1 + 1j * W * tau
+    stab = np.min(np.abs(a * b + k) / np.abs(a * b))
+    m = fcr.margins_from_response(f, W, t_fme=1.0)
+    assert abs(float(m.stability) - (stab - 0.4085)) < 1e-12
+    assert abs(complex(fcr.measurement_response(0.5, 2.0)) - 1 / (1 + 1j)) < 1e-15
+    assert complex(fcr.measurement_response(3.0, 0.0)) == 1.0
 
 
 # ----------------------------------------------------------------------------- evaluators, by hand
@@ -90,33 +113,44 @@ def test_sine_fit_recovers_gain_and_phase_with_baseline_and_drift():
     assert abs(r - 0.3) < 1e-12 and abs(phi + 0.7) < 1e-12
 
 
+def test_req10_linearity_ratio_by_hand():
+    """A third harmonic h cos(3 w t) (even about the window's centre 75 s, so orthogonal to the
+    fit's drift as well as to its sine, cosine and constant over whole periods, sampled at the
+    midpoints): ||P_mv - P_est|| / ||P_est - mean|| = h (Req. 10: 0.5 passes, 1.5 fails)."""
+    t = np.arange(15000) * 0.01 + 0.005
+    w = 2 * np.pi / 30
+    for h in (0.5, 1.5):
+        x = 0.3 * np.sin(w * t) + h * 0.3 * np.cos(3 * w * t) + 0.05
+        r = fcr.fit_sine(t, x, 30.0)
+        assert abs(r.linearity - h) < 1e-9 and abs(r.amplitude - 0.3) < 1e-9
+
+
 def _ramp_series(response, dt=0.01):
     t = np.arange(0, 200, dt)
-    t0, t1, tr = 10.0, 100.0, 0.4 / 0.24
-    return t, response(t, t0, t1, tr), t0, t1, tr
+    t0, tr = 10.0, 0.4 / 0.24
+    return t, response(t, t0, tr), t0, tr
 
 
-def test_ramp_requirements_instant_and_first_order_by_hand():
+def test_activation_requirements_instant_and_first_order_by_hand():
     cap = 0.2
-    # instantaneous proportional unit: dP follows the ramp (full after 0.4/0.24 s)
-    inst = lambda t, t0, t1, tr: cap * np.where(t < t1, np.clip((t - t0) / tr, 0, 1),
-                                                 np.clip(1 - (t - t1) / tr, 0, 1))
-    t, dp, t0, t1, tr = _ramp_series(inst)
-    r = fcr.evaluate_ramp(t, dp, cap, t0, t1)
-    assert abs(r["req2"] - 1.0) < 1e-12 and abs(r["req4_power"] - 1.0) < 1e-12
-    assert abs(r["req3_s"] - (7.5 - tr / 2)) < 1e-4 and abs(r["req4_energy_s"] - (7.5 - tr / 2)) < 1e-4
+    # instantaneous proportional unit on a constant offset 0.03 (the pre-ramp reference)
+    inst = lambda t, t0, tr: 0.03 + cap * np.clip((t - t0) / tr, 0, 1)
+    t, dp, t0, tr = _ramp_series(inst)
+    r = fcr.evaluate_activation(t, dp, cap, t0)
+    assert abs(r["req2"] - 1.0) < 1e-12 and abs(r["reference_pu"] - 0.03) < 1e-15
+    assert abs(r["req3_s"] - (7.5 - tr / 2)) < 1e-4
     # first-order lag tau = 5 s behind the ramp: x = (t - tau(1 - e^-t/tau))/tr for t < tr,
     # x = 1 - (tau/tr)(e^(tr/tau) - 1) e^(-t/tau) after
     tau = 5.0
 
-    def lag(t, t0, t1, tr):
+    def lag(t, t0, tr):
         s = np.clip(t - t0, 0, None)
         up = (s - tau * (1 - np.exp(-s / tau))) / tr
         after = 1 - (tau / tr) * (np.exp(tr / tau) - 1) * np.exp(-s / tau)
         return cap * np.where(s < tr, up, after)
 
-    t, dp, t0, _, tr = _ramp_series(lag)
-    r = fcr.evaluate_ramp(t, dp, cap, t0)
+    t, dp, t0, tr = _ramp_series(lag)
+    r = fcr.evaluate_activation(t, dp, cap, t0)
     x75 = 1 - (tau / tr) * (np.exp(tr / tau) - 1) * np.exp(-7.5 / tau)
     # energy: int_0^tr x + int_tr^7.5 x, by hand
     e1 = (tr ** 2 / 2 - tau * tr + tau ** 2 * (1 - np.exp(-tr / tau))) / tr
@@ -126,12 +160,61 @@ def test_ramp_requirements_instant_and_first_order_by_hand():
     assert r["req2"] < fcr.REQ2_FRACTION and r["req3_s"] < fcr.REQ3_ENERGY_S  # 0.735, 2.99 s
 
 
+def test_deactivation_req4_by_hand_signed_and_positive():
+    """Blocks of constant power (dP_th = 0.2, 0 at the ramp's start 30 s): 1.0 on [30.5, 38) s, 0 on [38, 60), 0.8 on
+    [60, 80). t_n = 34.4 s, ref = min(1.0, 0.5) = 0.5 dP_th. Signed running integral: +0.5 x 3.6
+    = 1.8 s at 38 s, then falling (-0.5 x 22, +0.3 x 14.4): max 1.8 s, passes (<= 2.5 s).
+    Positive part only: 1.8 + 0.3 x 14.4 = 6.12 s at 74.4 s, fails. Each jump between two samples
+    costs the trapezoid dt/2 x jump height (0.005 s x 0.5 ... 0.8): tolerance 0.01 s."""
+    cap, dt = 0.2, 0.001
+    t = np.arange(0, 120, dt)
+    dp = cap * np.select([(t >= 30.5) & (t < 38), (t >= 60) & (t < 80)], [1.0, 0.8], 0.0)
+    r = fcr.evaluate_deactivation(t, dp, cap, 30.0)
+    assert r["t_n"] == pytest.approx(34.4) and r["reference_pu"] == pytest.approx(0.1)
+    assert abs(r["req4_s"] - 1.8) < 0.01 and abs(r["t_max"] - 38.0) < 0.01
+    r = fcr.evaluate_deactivation(t, dp, cap, 30.0, "positive")
+    assert abs(r["req4_s"] - 6.12) < 0.01 and abs(r["t_max"] - 74.4) < 0.01
+
+
+def test_ramp_sequence_of_an_ideal_droop_unit_by_hand():
+    """dP = (49.9 - f) / 0.4 dP_th, instantly (one droop for N and D). Tab. 4, reading A.
+    Req. 4: ramp 1 reaches 49.45 Hz (1.125 dP_th) at 33.21 s; ref 0.5; from 34.4 s
+    +0.625 x 0.5 = 0.3125 s, then ramp 2 (0.09 Hz/s: -0.225 dP_th/s) adds 0.625^2 / 0.45:
+    1.18056 s. Req. 2: 0.9 / 0.4 = 2.25 at 697.5 s; Req. 3: 2.25 x 3.75 / 2 + 2.25 x 3.75 =
+    12.65625 s. Req. 1: (49.9 - 49.5) / 0.4 = 1. Req. 1b: P_7 - P_6 = 0.75 dP_th =
+    dP_N,th + 0.5 dP_D,th; P_8 - P_6 = 0.275 dP_th = dP_N,th + 0.025 dP_D,th: both 1."""
+    pr = fcr.product("fcr-d-up")
+    t, f = fcr.ramp_profile(pr, 0.01)
+    bp = 0.04
+    cap = float(pr.capacity_pu(bp))
+    r = fcr.evaluate_ramps(t, cap * (49.9 - f) / 0.4, pr, bp)
+    assert abs(r["deactivation"]["req4_s"] - (0.3125 + 0.625 ** 2 / 0.45)) < 1e-6
+    assert abs(r["activation"]["req2"] - 2.25) < 1e-12
+    assert abs(r["activation"]["req3_s"] - 2.25 * 3.75 * 1.5) < 1e-9
+    assert abs(r["req1"] - 1.0) < 1e-12
+    for x, a in ((7, 0.5), (8, 0.025)):
+        assert abs(r[f"req1b_{x}"]["a"] - a) < 1e-12
+        assert abs(r[f"req1b_{x}"]["ratio"] - 1.0) < 1e-9
+    # the sequence: ramp 1 ends at 30 + 0.45 / 0.14 s (reading A), 33.1 s as printed (B)
+    assert fcr.ramp_times("rate")[0][1] == pytest.approx(30 + 0.45 / 0.14)
+    assert fcr.ramp_times("printed")[6][1] == 1050.8
+    assert float(np.interp(697.0, t, f)) == pytest.approx(49.0)
+    _, fd = fcr.ramp_profile("fcr-d-down", 0.01)
+    np.testing.assert_allclose(fd, 100.0 - f, atol=1e-12)
+
+
 def test_step_sequence_evaluator_by_hand():
+    """Levels per hold (x 0.05 pu): 50.0 Hz 0.2 before, 0.4 after (a drift); baseline
+    1/2 (P_ss,0 + P_ss,3) = 0.3 (Eq. 1-2): 49.9 Hz at 1.4 gives 1.1, 50.1 Hz at -0.6 gives 0.9
+    mirrored. With the old baseline P_ss,0 alone they would be 1.2 and 0.8."""
     dt = 0.5
     t, f, ends = fcr.step_profile(dt)
-    level = {50.0: 0.0, 49.95: 0.5, 49.9: 1.1, 50.1: -0.9}
-    dp = 0.05 * np.array([level[v] for v in f])
+    starts = np.concatenate([[0], ends[:-1]])
+    dp = np.zeros(f.size)
+    for k, v in enumerate((0.0, 0.5, 0.2, 1.4, -0.6, 0.4)):
+        dp[starts[k]:ends[k]] = 0.05 * v
     r = fcr.evaluate_step_sequence(dp, dt, 0.05, ends)
+    assert abs(r["baseline"] - 0.015) < 1e-15
     assert abs(r["49.9"]["ratio"] - 1.1) < 1e-12 and abs(r["49.9"]["margin"] - 0.1) < 1e-12
     assert abs(r["50.1"]["ratio"] - 0.9) < 1e-12 and abs(r["50.1"]["margin"] + 0.05) < 1e-12
 
@@ -177,6 +260,8 @@ def _grid_tf(dp_mw, df_hz, sn_mw, ek_mws):
 G_STAB_N = _grid_tf(600.0, 0.1, 23_000.0, 120_000.0)
 G_PERF_N = _grid_tf(600.0, 0.1, 42_000.0, 190_000.0)
 G_STAB_D = _grid_tf(1450.0, 0.4, 23_000.0, 120_000.0)
+G_PERF_D = _grid_tf(1450.0, 0.4, 42_000.0, 190_000.0)
+W_FINE_D = np.geomspace(2 * math.pi / 70, 2 * math.pi / 10, 5000)   # FCR-D: periods 70 ... 10 s
 D_REQ9 = 1 / (70 * S + 1)
 
 
@@ -197,22 +282,41 @@ def test_pade_delay_is_exact_on_the_tested_periods():
 @pytest.mark.parametrize("params", [r.settings for r in TABLE3] + [P(tf=2.0)],
                          ids=[f"table3-{k + 1}" for k in range(len(TABLE3))] + ["tf2"])
 def test_linear_f_and_margins_match_python_control(params):
-    """F(jw) to 1e-6 relative on govjax's grid; Req. 8 (FCR-N, FCR-D) and Req. 9 margins to 2e-3
-    on a 5000-point grid of python-control's own (measured: F 1e-15, margins 2e-4)."""
+    """F(jw) to 1e-6 relative on govjax's grid; Req. 8 (FCR-N, FCR-D up) and Req. 9 (FCR-N
+    10-300 s, FCR-D up 10-70 s) margins to 2e-3 on 5000-point grids of python-control's own,
+    with T_FME 0 and 1 s (F_FME = 1/(1 + s T_FME) as a python-control system)."""
     f_sys = _control_unit(params)
     f_ref = control.frequency_response(f_sys, W).complex
     f = np.asarray(fcr.unit_response(params, W))
     assert np.max(np.abs(f - f_ref) / np.abs(f_ref)) < 1e-6
 
-    def stability(grid):
-        return np.min(control.frequency_response(1 + f_sys * grid, W_FINE).magnitude) - 0.95 * 0.43
+    for t_fme in (0.0, 1.0):
+        fm = f_sys * control.tf([1.0], [t_fme, 1.0])
 
-    perf = 1 - np.max(0.95 * control.frequency_response(control.feedback(G_PERF_N, f_sys) * D_REQ9,
-                                                        W_FINE).magnitude)
-    m = fcr.fcr_margins(params)
-    assert abs(float(m.stability) - stability(G_STAB_N)) < 2e-3
-    assert abs(float(m.performance) - perf) < 2e-3
-    assert abs(float(fcr.fcr_margins(params, "fcr-d-up").stability) - stability(G_STAB_D)) < 2e-3
+        def stability(grid, w):
+            return np.min(control.frequency_response(1 + fm * grid, w).magnitude) - 0.95 * 0.43
+
+        def perf(grid, w):
+            return 1 - np.max(0.95 * control.frequency_response(
+                control.feedback(grid, fm) * D_REQ9, w).magnitude)
+
+        m = fcr.fcr_margins(params, t_fme=t_fme)
+        assert abs(float(m.stability) - stability(G_STAB_N, W_FINE)) < 2e-3
+        assert abs(float(m.performance) - perf(G_PERF_N, W_FINE)) < 2e-3
+        md = fcr.fcr_margins(params, "fcr-d-up", t_fme=t_fme)
+        assert abs(float(md.stability) - stability(G_STAB_D, W_FINE_D)) < 2e-3
+        assert abs(float(md.performance) - perf(G_PERF_D, W_FINE_D)) < 2e-3
+
+
+def test_encirclements_match_python_control_closed_loop_poles():
+    """Encirclements of -1 by F F_FME G_stab = unstable poles of the closed loop 1/(1 + F G)
+    (python-control, delay by Pade order 6): Kp 0, Ki 5 has two; Table 1 and Table 3 row 4 none."""
+    for p, n in ((P(kp=0.0, ki=5.0), 2), (P(), 0), (P(kp=5.0, ki=10 / 12), 0)):
+        for prod, grid in (("fcr-n", G_STAB_N), ("fcr-d-up", G_STAB_D)):
+            loop = control.feedback(1, _control_unit(p) * control.tf([1.0], [1.0, 1.0]) * grid)
+            unstable = int(np.sum(np.real(control.poles(loop)) > 1e-9))
+            assert unstable == n
+            assert fcr.encirclements(p, prod, t_fme=1.0) == n
 
 
 def test_turbine_step_is_exact_for_a_ramp():
@@ -268,7 +372,7 @@ def test_simulated_sine_test_with_dead_zones_matches_describing_function(params)
 # ----------------------------------------------------------------------------- paper settings
 def test_table1_settings_fcr_n():
     """Table 1 (EP1): full check, simulated (with backlash) beside linear."""
-    rep = fcr.assess(P())
+    rep = fcr.assess(P(), t_fme=0.0)
     s8, l8 = rep.requirement("Req. 8"), rep.requirement("Req. 8", "linear")
     s9, l9 = rep.requirement("Req. 9"), rep.requirement("Req. 9", "linear")
     # python-control gives 0.3615 and 1.3773 (test_linear_f_and_margins_match_python_control)
@@ -281,23 +385,54 @@ def test_table1_settings_fcr_n():
     assert all(r.passed for r in r1) and all(0.96 < r.value < 1.0 for r in r1)
     d = rep.as_dict()
     assert d["normalisation"]["capacity_pu"] == pytest.approx(0.05)
-    assert len(d["sine_tests"]) == 10 and d["passed"] is False
+    assert len(d["sine_tests"]) == 10 and d["passed"] is False and d["t_fme_s"] == 0.0
+    assert all(r["source"].startswith("§") for r in d["requirements"])
     json.dumps(d)
 
 
-def test_table3_row4_passes_stability_and_performance():
-    m = fcr.fcr_margins(P(kp=5.0, ki=10 / 12))
+def test_table3_row4_passes_without_and_fails_with_the_measurement_lag():
+    m = fcr.fcr_margins(P(kp=5.0, ki=10 / 12), t_fme=0.0)
     assert m.stability > 0.05 and m.performance > 0.3
-    m = fcr.fcr_margins(P(kp=5.0, ki=25 / 12))        # faster integral: unstable by Req. 8
+    m = fcr.fcr_margins(P(kp=5.0, ki=10 / 12))        # T_FME 1 s (default): Req. 8 fails
     assert m.stability < 0 < m.performance
+    m = fcr.fcr_margins(P(kp=5.0, ki=25 / 12), t_fme=0.0)   # faster integral: unstable by Req. 8
+    assert m.stability < 0 < m.performance
+
+
+@pytest.mark.parametrize("prod", sorted(fcr.PRODUCTS))
+def test_unstable_setting_fails_every_product(prod):
+    """Kp 0, Ki 5: the closed loop with the grid has two unstable poles; its distance to -1
+    passes Req. 8, but the encirclement check does not, on both bases."""
+    rep = fcr.assess(P(kp=0.0, ki=5.0), prod)
+    assert not rep.passed and not rep.as_dict()["passed_linear"]
+    for basis in ("simulated", "linear"):
+        poles = [r for r in rep.requirements if r.id == "Req. 8" and r.basis == basis
+                 and "poles" in r.name]
+        assert poles[0].value == 2.0 and not poles[0].passed
+    assert rep.requirement("Req. 8").passed        # min |1 + F G| alone would pass it
+
+
+def test_defaults_pass_req4_on_fcr_d_up_and_down_mirrors_up():
+    up = fcr.assess(P(), "fcr-d-up")
+    r4 = up.requirement("Req. 4")
+    assert r4.passed and 0 < r4.value < 2.5
+    down = fcr.assess(P(), "fcr-d-down")
+    for a, b in zip(up.requirements, down.requirements):
+        if a.basis == "simulated" and a.id in ("Req. 1", "Req. 1b", "Req. 2", "Req. 3", "Req. 4"):
+            assert b.value == pytest.approx(a.value, abs=1e-12)
+    cap = up.as_dict()["capacity"]
+    assert cap["k"] == min(cap["k_ss"], cap["k_dyn"])
+    assert cap["k_dyn"] <= up.requirement("Req. 2").value / 0.86 + 1e-12
 
 
 def test_req1_dead_zones_by_hand():
     """Without backlash the step sequence is linear after the filters: a dead zone of half width
     0.0002 pu delivers (0.002 - 0.0002)/0.002 = 0.9 of the no-filter activation (up to what is
     left of the pre-step's transient, which the dead zone scales by 0.8 instead). The
-    floating dead zone of total width 0.0002 pu loses its whole width on the way up, 0.9 (the
-    pre-step left it engaged the other way), and nothing on the way down, 1.0."""
+    floating dead zone of total width 0.0002 pu trails its input by half its width, 0.0001 pu =
+    0.05 of the 0.002 pu step: +0.05 at P_ss,0 (after the pre-step from below), -0.05 at P_ss,3
+    (after 50.1 Hz), so the baseline 1/2 (P_ss,0 + P_ss,3) is 0, and 49.9 Hz and 50.1 Hz each
+    deliver 1 - 0.05 = 0.95 (with P_ss,0 alone as baseline it would be 0.90 and 1.00)."""
     t, f, ends = fcr.step_profile()
     cap = 0.05
 
@@ -310,21 +445,7 @@ def test_req1_dead_zones_by_hand():
     up, down = ratios(P(dead_zone=0.0002))
     assert abs(up / up0 - 0.9) < 1e-3 and abs(down / down0 - 0.9) < 1e-3
     up, down = ratios(P(floating_dead_zone=0.0002))
-    assert abs(up / up0 - 0.9) < 0.01 and abs(down / down0 - 1.0) < 0.01
-
-
-def test_fcr_d_ramps_band_limit_and_mirror():
-    p = P(kp=3.0, ki=2.0)
-    up = fcr.ramp_tests(p, "fcr-d-up", keep_series=True)
-    s = up["series"]
-    act = s["t"] < s["t1"]
-    # with the band limit, the ramp to 49.0 Hz activates exactly as the one to 49.5 Hz
-    np.testing.assert_allclose(s["dp_act"][1][act], s["dp_act"][0][act], atol=1e-15)
-    assert up["shallow"]["steady_before_deactivation"] == pytest.approx(1.0, abs=1e-3)
-    down = fcr.ramp_tests(p, "fcr-d-down")
-    for k in ("req2", "req3_s"):
-        assert down[k] == pytest.approx(up[k], abs=1e-12)
-    assert down["shallow"]["req4_power"] == pytest.approx(up["shallow"]["req4_power"], abs=1e-12)
+    assert abs(up / up0 - 0.95) < 0.01 and abs(down / down0 - 0.95) < 0.01
 
 
 # ----------------------------------------------------------------------------- differentiable margins

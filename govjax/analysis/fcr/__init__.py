@@ -1,20 +1,27 @@
 """Nordic FCR-N and FCR-D prequalification checks.
 
-Reference: the Nordic TSOs' "Technical Requirements for Frequency Containment Reserve Provision in
-the Nordic Synchronous Area" (in force from 2023-09-01, updated 2025-03-28). The requirement
-numbers (Req. 1, 2, 3, 4, 8, 9) and the constants (``products``) are those quoted to govjax
-when this check was written; the published document itself was not at hand, so where it is
-ambiguous the reading chosen here is written next to the code (search for "Reading:").
+Reference: "Technical Requirements for Frequency Containment Reserve Provision in the Nordic
+Synchronous Area" v1.1 (2025-03-28; in force since 2023-09-01), cited by section, equation and
+table (every requirement's JSON entry names its ``source``). Where the text is ambiguous the
+reading chosen is written next to the code and in docs/fcr.md; where a reading changes verdicts
+it is an option (``assess``'s ``ramp_reading``, ``req4_integrand``).
 
 What is checked, for any ``GovernorParams`` (plus ``Mechanics`` and a turbine model):
 
-- FCR-N  Req. 1: stationary activation in the step sequence 50.0 / 49.95 / 50.0 / 49.9 / 50.1 /
-  50.0 Hz, within -5 % / +20 % of the theoretical activation (mirrored for 50.1 Hz).
-- FCR-D  Req. 2: activated power 7.5 s after the start of a 0.24 Hz/s ramp >= 0.86 of the
-  theoretical steady state; Req. 3: activated energy in those 7.5 s >= 3.2 s times it;
-  Req. 4: deactivation (mirror of Req. 2 and 3 on the ramp back).
-- Both   Req. 8 (stability): min over w of |1 + F(jw) G_stab(jw)| >= 0.43 * 0.95.
-- FCR-N  Req. 9 (performance): 0.95 |G_perf / (1 + F G_perf)| < |1 / D(jw)|, D(s) = 1/(70 s + 1).
+- FCR-N  Req. 1 (§3.1.1, Eq. 1-2, Tab. 3): the step sequence 50.0 / 49.95 / 50.0 / 49.9 / 50.1 /
+  50.0 Hz; dP_ss,1,2 against the baseline 1/2 (P_ss,0 + P_ss,3) within -5 % / +20 %.
+- FCR-D  the ramp sequence of Tab. 4 (``ramps``): Req. 1 on ramps 3-4, Req. 1b (FCR-N + FCR-D)
+  on ramps 6-8, Req. 2 and 3 (Eq. 4) on ramp 5 (to 49.0 / 51.0 Hz), Req. 4 (Fig. 5) on ramps 1-2.
+- Both   Req. 8 (§3.2, Eq. 10): min |1 + F F_FME G_stab| >= 0.43 x 0.95, every crossing of the
+  negative real axis at Re > -0.5915, and no unstable closed-loop pole (encirclements of -1 of
+  the whole Nyquist curve, and the unit's own droop loop, ``model.linear.linear_stability``).
+- Both   Req. 9 (§3.3, Eq. 11): 0.95 |G_perf / (1 + (F F_FME / K_dyn) G_perf)| < |1/D(jw)|,
+  D(s) = 1/(70 s + 1); FCR-N over 10 ... 300 s, FCR-D over 10 ... 70 s (300 s with mode shifting).
+- Both   Req. 10 (§3.4.1): the sine fit's residual / sine norm ratio < 1 at every period.
+- The reduction factors K_ss, K_dyn and the capacity C = min(K) dP_th (Eq. 3, 5).
+
+F_FME = 1/(1 + s T_FME) (§4.4, Eq. 33; T_FME 1 s by default, 0 switches it off) is applied once,
+to the frequency-domain checks, on top of the unit's F.
 
 Two routes to the normalised unit response F(jw), side by side:
 
@@ -23,76 +30,45 @@ Two routes to the normalised unit response F(jw), side by side:
   from a least-squares sine fit; and
 - the *linear* analytic F(jw) of the same settings without the mechanical backlash: PI with droop
   feedback, servo lag, delay exp(-jw Td), the linear filter 1/(Tf s + 1) and the turbine. The dead
-  zone and the floating dead zone have no linear part; they enter as their describing function at
-  the test's own amplitude (0.1 Hz) and centre (``filters_mode="describing"``, default) or are
-  left out (``filters_mode="ignore"``). Both filters act on the test signal itself (they are
-  first in the chain), so the describing function is then the *exact* first harmonic of what
-  the simulated test sees; only the backlash in the loop is approximated away. Their difference is what the
-  backlash costs; the difference between "describing" and "ignore" is what the dead zones cost.
+  zone and the floating dead zone enter as their describing function at the test's own amplitude
+  (0.1 Hz) and centre (``filters_mode="describing"``, default) or are left out
+  (``filters_mode="ignore"``).
 
 Normalisation (stated once, used everywhere)
 --------------------------------------------
 Governor units as in docs/model.md: error e = -(f - 50)/50 pu, GVO y in pu of stroke, static gain
-dy = e / bp. The turbine's static gain is 1 (dP in pu of rated power per pu of stroke), so the
-unit's FCR capacity for a product with activation df_FCR (0.1 Hz FCR-N, 0.4 Hz FCR-D) is
+dy = e / bp. The turbine's static gain is 1, so the unit's theoretical activation is
 
     dP_ss,theoretical = (df_FCR / 50) / bp    [pu of rated power]
 
 (0.05 pu for FCR-N and 0.2 pu for FCR-D at bp = 0.04). No power or stroke limits are modelled.
-F(jw) = (A_P / A_f) (df_FCR / dP_ss,theoretical) e^(j phase) is then bp * (y/e)(jw) * turbine(jw),
-1 at w -> 0, independent of the product (only the dead zone's describing function depends on the
-test's centre frequency).
 
-Reading: the FCR-D input band. A unit delivers FCR-D in a band (49.9 ... 49.5 Hz upwards,
-50.1 ... 50.5 Hz downwards) and is fully activated at its far edge. govjax's governor has one
-droop around 50 Hz and no limiter, so every test here clips the frequency fed to the governor to
-the product's band (FCR-N 49.9 ... 50.1 Hz; no FCR-N test leaves it). Only the ramp to 49.0 Hz
-(51.0 Hz) is affected: with the clip its activation equals the ramp to 49.5 Hz (50.5 Hz).
-Each test starts in the steady state at its initial frequency (``steady_state``), with the play
-operators (floating dead zone, backlash) engaged as if the unit had come there from 50 Hz.
-
-Readings (where the quoted requirements leave room; each is also at its code)
------------------------------------------------------------------------------
-- The 0.95 factors of Req. 8 and 9 are leniencies: min |1 + F G| >= 0.95 x 0.43 and
-  0.95 |G/(1 + F G)| < |1/D|. Margins: Req. 8 min |1 + F G| - 0.4085;
-  Req. 9 1 - max 0.95 |D G/(1 + F G)|.
-- Req. 8 and 9 are assessed over the tested periods 10 ... 300 s (400 log-spaced points); the
-  simulated F is interpolated between the ten tested periods (log gain and phase linear in log w).
-- Sine tests: 1200 s per period, the last 5/5/.../3/2 periods fitted (sine + constant + linear
-  drift); the >= 600 s before them let the start transient (droop-loop time constant ~60-70 s for
-  Table 3's settings) die out. Phase: of dP against the control error -df, unwrapped from 300 s.
-- Req. 1: each level is the mean of the last 60 s of its 5 min hold, relative to the 50.0 Hz level
-  after the 49.95 Hz pre-step; 49.9 Hz must give 0.95 ... 1.20 of the capacity, 50.1 Hz -1.20 ...
-  -0.95. Req. 1 is checked on the simulated test only.
-- Req. 2, 3: 7.5 s counted from the start of the ramp, energy = integral of the activated power
-  from the ramp's start (the hydro turbine's initial inverse response counts against it); both
-  ramps (to 49.5 and 49.0 Hz) are run and the worse counts.
-- Req. 4 (deactivation): Req. 2 and 3 mirrored on the ramp back to 49.9 Hz after 600 s at
-  49.5 Hz: power given back within 7.5 s >= 0.86 capacity, its energy >= 3.2 s capacity.
-- Req. 9 is FCR-N only; FCR-D's performance is Req. 2-4. FCR-D's Req. 8 uses G_stab with
-  dP 1450 MW, df 0.4 Hz.
+Reading: the frequency fed to the governor. FCR-N tests stay inside 49.9 ... 50.1 Hz. The FCR-D
+ramp sequence runs the unit as one droop for FCR-N and FCR-D (§3.6.1: the same droop in both
+parameter sets; steady state = N + D), the frequency not clipped (LFSM without a separate
+controller, §3.6.2): ramps 6-8 need FCR-N active, and ramp 5 goes on to 49.0 Hz.
 
 Layout
 ------
-- ``products``: the products (FCR-N, FCR-D up / down), the tests' constants, the grid models;
-- ``linear``: describing functions, the analytic F(jw), the frequency grid, Req. 8 / 9 margins
-  (``fcr_margins``, differentiable: the tuner's constraint);
-- ``signals``: the tests' frequency profiles, the simulated response (``sim.unit``), the sine
-  fit and the evaluation of the step sequence and the ramps;
-- ``assessment``: each requirement's verdict (``assess``) and the paper's settings
-  (``paper_summary``). The turbine is ``model.turbine.HydroTurbine``; text output is
-  ``report.fcr_text``, plots ``report.fcr_figures``.
+- ``products``: the products, the tests' constants, the grid models (Tab. 7), the ramp table;
+- ``linear``: describing functions, the analytic F(jw), F_FME, the frequency grid, Req. 8 / 9
+  curves, axis crossings, encirclements, margins (``fcr_margins``, differentiable);
+- ``signals``: the sine and step profiles, the simulated response (``sim.unit``), the sine fit
+  (``fit_sine``: F and Req. 10) and the Req. 1 step sequence;
+- ``ramps``: the FCR-D ramp sequence and its requirements;
+- ``assessment``: each requirement's verdict (``assess``), the capacity and the paper's
+  settings (``paper_summary``).
 
 Example
 -------
 >>> import govjax
 >>> from govjax.analysis import fcr
->>> m = fcr.fcr_margins(govjax.GovernorParams(kp=5.0, ki=10 / 12))   # Table 3, row 4
+>>> m = fcr.fcr_margins(govjax.GovernorParams(kp=5.0, ki=10 / 12), t_fme=0.0)   # Table 3, row 4
 >>> round(float(m.stability), 3), round(float(m.performance), 3)     # both pass (>= 0)
 (0.088, 0.373)
->>> m = fcr.fcr_margins(govjax.GovernorParams())                     # Table 1: both fail
+>>> m = fcr.fcr_margins(govjax.GovernorParams(kp=5.0, ki=10 / 12))   # with T_FME 1 s: Req. 8 fails
 >>> round(float(m.stability), 3), round(float(m.performance), 3)
-(-0.047, -0.377)
+(-0.084, 0.372)
 """
 
 from ...model.turbine import HydroTurbine
