@@ -63,9 +63,13 @@ class Constraints:
     """Target margin of the linear FCR checks during optimisation (>= 0 passes)."""
     confirm_fcr: bool = True
     """Confirm FCR compliance of every result by the simulated tests (``fcr.assess``)."""
+    fcr_t_fme: float = fcr_mod.T_FME_S
+    """T_FME of the frequency measurement F_FME = 1/(1 + s T_FME) in the FCR checks [s]
+    (the requirements' default 1 s for an internally injected signal; 0: off)."""
 
     def as_dict(self) -> dict:
         return dict(max_response_time_s=self.max_response_time, fcr=self.fcr,
+                    fcr_t_fme_s=self.fcr_t_fme,
                     stability=f"spectral radius < 1 of the one-step Jacobian at dt "
                               f"{self.stability_dt} s (backlash and dead zones at zero width)")
 
@@ -74,6 +78,8 @@ class Constraints:
             raise ValueError(f"max response time {self.max_response_time} must be > 0 s")
         if self.fcr is not None:
             fcr_mod.product(self.fcr)
+        if not self.fcr_t_fme >= 0:
+            raise ValueError(f"T_FME {self.fcr_t_fme} must be >= 0 s (0 switches it off)")
 
 
 def constraint_values(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
@@ -91,7 +97,7 @@ def constraint_values(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
     if cons.max_response_time is not None:
         out["response_time"] = response_time(p.kp, p.ki, p.bp) / cons.max_response_time - 1.0
     if cons.fcr is not None:
-        m = fcr_mod.fcr_margins(p, cons.fcr, mech=mech,
+        m = fcr_mod.fcr_margins(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme,
                                 temperature=cons.fcr_temperature if smooth else None)
         out["fcr_stability"] = cons.fcr_margin - m.stability
         if m.performance is not None:
@@ -108,17 +114,18 @@ REQ1_SLACK = 0.05
 def static_activation_loss(p: GovernorParams):
     """Fraction of the theoretical stationary FCR-N activation at 49.9 Hz lost to the dead zones
     in Req. 1's step sequence: the dead zone takes its half width off the 0.1 Hz step, and the
-    floating dead zone, left at the top of its band by the 49.95 Hz pre-step, its whole band
-    (the PI with droop is exact in steady state). Req. 1 allows 5 %."""
+    floating dead zone half its band (its output trails by half the band: +, then - around the
+    two 50.0 Hz holds, whose mean 1/2 (P_ss,0 + P_ss,3) is the baseline of Eq. 1-2; the PI with
+    droop is exact in steady state). Req. 1 allows 5 %."""
     step = 0.1 / 50.0
-    return (p.dead_zone + p.floating_dead_zone) / step
+    return (p.dead_zone + 0.5 * p.floating_dead_zone) / step
 
 
-def _fcr_margins(p, prod, mech):
-    return fcr_mod.fcr_margins(p, prod, mech=mech)
+def _fcr_margins(p, prod, mech, t_fme):
+    return fcr_mod.fcr_margins(p, prod, mech=mech, t_fme=t_fme)
 
 
-_fcr_margins_jit = jax.jit(_fcr_margins, static_argnames=("prod", "mech"))
+_fcr_margins_jit = jax.jit(_fcr_margins, static_argnames=("prod", "mech", "t_fme"))
 
 
 def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
@@ -130,18 +137,20 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
                response_time_ok=cons.max_response_time is None or tr <= cons.max_response_time)
     ok = st["stable"] and res["response_time_ok"]
     if cons.fcr is not None:
-        m = _fcr_margins_jit(jnp_params(p), prod=cons.fcr, mech=mech)
+        m = _fcr_margins_jit(jnp_params(p), prod=cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
+        n_enc = fcr_mod.encirclements(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
         lin = dict(stability_margin=float(m.stability),
-                   performance_margin=None if m.performance is None else float(m.performance))
-        lin_ok = lin["stability_margin"] >= 0 and (m.performance is None
-                                                  or lin["performance_margin"] >= 0)
+                   performance_margin=None if m.performance is None else float(m.performance),
+                   encirclements=n_enc, t_fme_s=cons.fcr_t_fme)
+        lin_ok = lin["stability_margin"] >= 0 and n_enc == 0 and (
+            m.performance is None or lin["performance_margin"] >= 0)
         if cons.fcr == "fcr-n":
             lin["static_activation_margin"] = float(REQ1_SLACK - static_activation_loss(p))
             lin_ok = lin_ok and lin["static_activation_margin"] >= 0
         fc = dict(product=cons.fcr, linear=lin, linear_passed=bool(lin_ok))
         sim = cons.confirm_fcr if simulated_fcr is None else simulated_fcr
         if sim and st["stable"]:
-            rep = fcr_mod.assess(p, cons.fcr, mech=mech)
+            rep = fcr_mod.assess(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
             fc["simulated_passed"] = bool(rep.passed)
             fc["failed"] = [f"{r.id} {r.name} ({r.basis})" for r in rep.requirements
                             if not r.passed]
