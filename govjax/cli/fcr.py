@@ -1,4 +1,8 @@
-"""``govjax fcr``: Nordic FCR-N / FCR-D prequalification checks of a setting."""
+"""``govjax fcr``: Nordic FCR-N / FCR-D prequalification checks of a setting.
+
+``govjax fcr evaluate LOG... --test sine|steps|ramps`` evaluates measured test logs (CSV:
+time_s, frequency_hz, power_mw or power_pu) by the same code as the simulated tests;
+``govjax fcr --write-logs DIR`` writes the simulated tests in that format."""
 
 from __future__ import annotations
 
@@ -8,9 +12,10 @@ import json
 from .._json import jsonable
 from ..analysis.fcr import (PRODUCTS, RAMP_READINGS, REQ4_INTEGRANDS, T_FME_S, assess,
                             paper_summary)
+from ..analysis.fcr import logs as fcr_logs
 from ..model.governor import GovernorParams, Mechanics
 from ..model.turbine import HydroTurbine
-from ..report.fcr_text import format_report, format_summary
+from ..report.fcr_text import format_log_result, format_report, format_summary
 from .options import add_settings_options
 
 
@@ -41,7 +46,17 @@ def add_arguments(p: argparse.ArgumentParser, with_json: bool = True) -> None:
                    help="Req. 4: integrate the signed difference dP - ref (the formula, default) "
                         "or only its positive part (the prose)")
     g.add_argument("--rated-mw", type=float, default=None, metavar="MW",
-                   help="rated power of the unit [MW]: the capacity is also given in MW")
+                   help="rated power of the unit [MW]: the capacity is also given in MW, logs "
+                        "in MW are normalised by it")
+    g = p.add_argument_group("test logs")
+    g.add_argument("logs", nargs="*", metavar="evaluate LOG",
+                   help="'evaluate' and the CSV logs of a unit's tests (time_s, frequency_hz, "
+                        "power_mw or power_pu), evaluated instead of simulated tests")
+    g.add_argument("--test", choices=fcr_logs.TESTS, default=None,
+                   help="which test the logs hold (with evaluate): sine (several files or one), "
+                        "steps (FCR-N) or ramps (FCR-D)")
+    g.add_argument("--write-logs", metavar="DIR",
+                   help="write the simulated tests as CSV logs into DIR")
     if with_json:
         p.add_argument("--json", action="store_true", help="print the result as JSON")
 
@@ -71,6 +86,8 @@ def run(args) -> dict:
     options = dict(t_fme=args.t_fme, mode_shifting=args.mode_shifting,
                    ramp_reading=args.ramp_times, req4_integrand=args.req4_integrand,
                    rated_mw=args.rated_mw)
+    if args.logs:
+        return _evaluate_logs(args)
     if getattr(args, "paper_tables", False):
         rows = paper_summary(args.product, mech=mech, turbine=turbine, dt=args.dt, **options)
         res = jsonable(dict(product=args.product, rows=rows))
@@ -82,8 +99,10 @@ def run(args) -> dict:
     p = GovernorParams(kp=args.kp, ki=args.ki, bp=args.bp, tf=args.tf, dead_zone=args.dead_zone,
                        floating_dead_zone=args.floating_dead_zone)
     rep = assess(p, args.product, mech=mech, turbine=turbine, dt=args.dt,
-                 keep_series=bool(args.plot), **options)
+                 keep_series=bool(args.plot or args.write_logs), **options)
     res = rep.as_dict()
+    if args.write_logs:
+        res["logs"] = fcr_logs.write_simulated_logs(rep, args.write_logs, args.rated_mw)
     if args.plot:
         from ..report import fcr_figures as fcr_plots
 
@@ -96,5 +115,23 @@ def run(args) -> dict:
         print(format_report(rep))
         if args.plot:
             print(f"wrote {args.plot}")
+        if args.write_logs:
+            print(f"wrote {len(res['logs'])} logs into {args.write_logs}")
+    return res
+
+
+def _evaluate_logs(args) -> dict:
+    """``govjax fcr evaluate LOG...``: the requirements of measured logs."""
+    if args.logs[0] != "evaluate" or len(args.logs) < 2:
+        raise ValueError("give the logs as 'govjax fcr evaluate LOG... --test sine|steps|ramps'")
+    if args.test is None:
+        raise ValueError("say which test the logs hold: --test sine, steps or ramps")
+    res = jsonable(fcr_logs.evaluate(args.logs[1:], args.product, args.test, args.bp,
+                                     rated_mw=args.rated_mw, t_fme=args.t_fme,
+                                     reading=args.ramp_times, integrand=args.req4_integrand))
+    if args.json:
+        print(json.dumps(res, indent=1))
+    else:
+        print(format_log_result(res))
     return res
 

@@ -95,3 +95,21 @@ def format_summary(rows, prod="fcr-n") -> str:
         lines.append(f"{row['label'][:31]:<31}{cells} {'yes' if both['simulated'] else 'no':>9} "
                      f"{'yes' if both['linear'] else 'no':>9} {'yes' if row['passed'] else 'no':>4}")
     return "\n".join(lines)
+
+
+def format_log_result(res: dict) -> str:
+    """The result of ``analysis.fcr.logs.evaluate`` as text."""
+    lines = [f"govjax fcr evaluate: {res['product'].upper()} {res['test']} test from "
+             f"{len(res['files'])} log(s); bp {res['bp']:g}; T_FME {res['t_fme_s']:g} s", ""]
+    for r in res["requirements"]:
+        lim = (f"{r['limit'][0]:g}..{r['limit'][1]:g}" if r["relation"] == "in"
+               else f"{r['relation']} {r['limit']:.4g}")
+        lines.append(f"{r['id']:<8} {r['name'][:48]:<48} {r['value']:>9.4f} {lim:>12} "
+                     f"{'PASS' if r['passed'] else 'FAIL':>6} {r['margin']:>+9.4f}  {r['source']}")
+    for row in res.get("sine_tests", []):
+        lines.append(f"  T {row['period_s']:>6.1f} s: |F| {row['gain']:.4f}, phase "
+                     f"{row['phase_deg']:.1f} deg, Req. 10 ratio {row['linearity']:.3f}")
+    lines += [""] + ([f"logging rule broken: {m}" for m in res["logging"]]
+                     or ["logging rules (sampling rate, 5 mHz resolution): met"])
+    lines.append(f"logged test: {'PASSES' if res['passed'] else 'FAILS'}")
+    return "\n".join(lines)

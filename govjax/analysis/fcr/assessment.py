@@ -144,9 +144,10 @@ def largest_k_dyn(f, w, pr: Product, t_fme) -> float:
     return 0.5
 
 
-def _frequency_requirements(f, w, pr: Product, basis: str, note: str, t_fme: float,
-                            closed_loop: dict) -> list:
-    """Req. 8 (distance to -1, negative-axis crossings, closed-loop poles) and Req. 9 of F."""
+def frequency_requirements(f, w, pr: Product, basis: str, note: str, t_fme: float,
+                           closed_loop: Optional[dict]) -> list:
+    """Req. 8 (distance to -1, negative-axis crossings, closed-loop poles unless ``closed_loop``
+    is None) and Req. 9 of F on the grid w."""
     fme = f"T_FME {t_fme:g} s" if t_fme else "no F_FME"
     st = np.asarray(stability_curve(f, w, pr, t_fme))
     k = int(np.argmin(st))
@@ -159,9 +160,10 @@ def _frequency_requirements(f, w, pr: Product, basis: str, note: str, t_fme: flo
                     float(np.min(cr)) if cr.size else 0.0, CROSSING_LIMIT, ">",
                     note=f"{len(cr)} crossing(s) in the tested periods, {fme}; each at Re > "
                          "-(1 - 0.4085) (0.0 when none)", source=SRC_REQ8))
-    out.append(_req("Req. 8", "stability: unstable closed-loop poles", basis,
-                    closed_loop["unstable_poles"], 0.0, "<=",
-                    note=closed_loop["note"], source=SRC_REQ8 + ", Nyquist criterion"))
+    if closed_loop is not None:
+        out.append(_req("Req. 8", "stability: unstable closed-loop poles", basis,
+                        closed_loop["unstable_poles"], 0.0, "<=",
+                        note=closed_loop["note"], source=SRC_REQ8 + ", Nyquist criterion"))
     pc = np.asarray(performance_curve(f, w, pr, t_fme))
     k = int(np.argmax(pc))
     out.append(_req("Req. 9", "performance: max 0.95 |D G_perf / (1 + F G_perf)|", basis, pc[k],
@@ -204,57 +206,68 @@ def _step_requirements(params, pr: Product, mech, turbine, dt, keep_series):
     steps = evaluate_step_sequence(dp, dt, capacity, ends)
     if keep_series:
         steps["series"] = dict(t=t, f_hz=f, dp=dp, ends=ends, capacity=capacity)
+    return steps, step_requirements(steps, "simulated")
+
+
+def step_requirements(steps, basis) -> list:
+    """FCR-N Req. 1 entries of ``evaluate_step_sequence``'s result."""
     reqs = []
     for key in ("49.9", "50.1"):
         r = steps[key]
-        reqs.append(_req("Req. 1", f"stationary activation at {key} Hz", "simulated",
+        reqs.append(_req("Req. 1", f"stationary activation at {key} Hz", basis,
                          r["ratio"], REQ1_BAND, "in", unit="x theoretical",
                          margin=r["margin"], source="§3.1.1 Req. 1, Eq. 1-2, Tab. 3",
                          note=f"limits {REQ1_BAND[0]} ... {REQ1_BAND[1]}"
                               + ("" if key == "49.9" else " (mirrored)")
                               + "; baseline 1/2 (P_ss,0 + P_ss,3); P_ss = mean of the last "
                                 "60 s of each hold (reading: the window is not defined)"))
-    return steps, reqs
+    return reqs
 
 
 def _ramp_requirements(params, pr: Product, mech, turbine, dt, keep_series, reading, integrand):
     """FCR-D Req. 1, 1b, 2, 3 and 4 from the simulated ramp sequence: (ramp dict, requirements)."""
     ramps = ramp_tests(params, pr, mech=mech, turbine=turbine, dt=dt, reading=reading,
                        integrand=integrand, keep_series=keep_series)
+    return ramps, ramp_requirements(ramps, "simulated")
+
+
+def ramp_requirements(ramps, basis) -> list:
+    """FCR-D Req. 1, 1b, 2, 3 and 4 entries of ``evaluate_ramps``'s result."""
     act, de = ramps["activation"], ramps["deactivation"]
     src = "Tab. 4"
     reqs = [
-        _req("Req. 1", "stationary activation P_ss,3 - P_ss,4", "simulated", ramps["req1"],
+        _req("Req. 1", "stationary activation P_ss,3 - P_ss,4", basis, ramps["req1"],
              REQ1_BAND, "in", "x theoretical", source=f"§3.1.2 Req. 1, {src}",
              margin=min(ramps["req1"] - REQ1_BAND[0], REQ1_BAND[1] - ramps["req1"]),
              note="ramps 3-4 (49.5 -> 49.9 Hz, mirrored for down); P_ss = mean of the last 60 s"),
     ]
     for x in (7, 8):
         r = ramps[f"req1b_{x}"]
-        reqs.append(_req("Req. 1b", f"FCR-N + FCR-D, ramps 6 -> {x}", "simulated", r["ratio"],
+        reqs.append(_req("Req. 1b", f"FCR-N + FCR-D, ramps 6 -> {x}", basis, r["ratio"],
                          REQ1_BAND, "in", "x T_X", source=f"§3.1.2 Req. 1b, {src}",
                          margin=min(r["ratio"] - REQ1_BAND[0], REQ1_BAND[1] - r["ratio"]),
                          note=f"T_X = dP_N,th + {r['a']:g} dP_D,th = {r['target_pu']:.4g} pu"))
     ramp_note = ("ramp 5 to 49.0 Hz (51.0 Hz), t0 = 690 s; dP from the power just before the "
                  "ramp (reading A; B: a logged setpoint)")
     reqs += [
-        _req("Req. 2", "activated power at 7.5 s", "simulated", act["req2"], REQ2_FRACTION,
+        _req("Req. 2", "activated power at 7.5 s", basis, act["req2"], REQ2_FRACTION,
              ">=", "x theoretical", ramp_note, source=f"§3.1.2 Req. 2, {src}"),
-        _req("Req. 3", "activated energy in 7.5 s", "simulated", act["req3_s"], REQ3_ENERGY_S,
+        _req("Req. 3", "activated energy in 7.5 s", basis, act["req3_s"], REQ3_ENERGY_S,
              ">=", "s x theoretical", ramp_note, source=f"§3.1.2 Req. 3, Eq. 4, {src}"),
-        _req("Req. 4", "deactivation: max running integral of (dP - ref)", "simulated",
+        _req("Req. 4", "deactivation: max running integral of (dP - ref)", basis,
              de["req4_s"], REQ4_ENERGY_S, "<=", "s x theoretical",
              f"ramps 1-2, t_n = {de['t_n']:g} s, ref = min(|dP(t_n)|, 0.5 dP_th) = "
              f"{de['reference_pu']:.4g} pu, window 40 s, integrand {de['integrand']} "
              f"(other reading: {'positive part only' if de['integrand'] == 'signed' else 'signed'})"
              f"; dP_th not scaled by K", source=f"§3.1.2 Req. 4, Fig. 5, {src}"),
     ]
-    return ramps, reqs
+    return reqs
 
 
-def _linearity_requirement(sine) -> Requirement:
+def linearity_requirement(sine, basis="simulated") -> Requirement:
+    """Req. 10 entry of the sine tests (the worst period)."""
     k = int(np.argmax(sine["linearity"]))
-    return _req("Req. 10", "dynamic linearity: residual / sine of the fit", "simulated",
+    return _req("Req. 10", "dynamic linearity: residual / sine of the fit", basis,
                 sine["linearity"][k], REQ10_LIMIT, "<",
                 note=f"worst at T = {sine['periods'][k]:g} s; each period T separately, fit with "
                      "constant and drift (reading; other: each cycle)", source="§3.4.1 Req. 10")
@@ -314,10 +327,10 @@ def assess(params: GovernorParams = GovernorParams(), prod="fcr-n", *,
         f_sim = interpolate_response(sine["periods"], sine["f"], w)
         sine["w"], sine["f_interp"] = w, f_sim
         f_k = f_sim
-        reqs += _frequency_requirements(f_sim, w, pr, "simulated",
+        reqs += frequency_requirements(f_sim, w, pr, "simulated",
                                         "sine tests, F interpolated between the periods", t_fme,
                                         loop)
-        reqs.append(_linearity_requirement(sine))
+        reqs.append(linearity_requirement(sine))
         if pr.direction == 0:
             steps, more = _step_requirements(params, pr, mech, turbine, dt, keep_series)
         else:
@@ -327,7 +340,7 @@ def assess(params: GovernorParams = GovernorParams(), prod="fcr-n", *,
     note = "analytic F, no backlash" + (
         ", dead zones by describing function at 0.1 Hz"
         if (float(params.dead_zone) or float(params.floating_dead_zone)) else "")
-    reqs += _frequency_requirements(linear["f"], w, pr, "linear", note, t_fme, loop)
+    reqs += frequency_requirements(linear["f"], w, pr, "linear", note, t_fme, loop)
     extra = dict(t_fme_s=float(t_fme), mode_shifting=bool(mode_shifting),
                  periods_s=[float(x) for x in per],
                  readings=dict(ramp_times=ramp_reading, req4_integrand=req4_integrand),

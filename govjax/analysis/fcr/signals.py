@@ -110,17 +110,22 @@ def unwrap_from_longest(periods, phases):
     return ph
 
 
-def evaluate_sines(records, pr: Product, capacity) -> dict:
+def evaluate_sines(records, pr: Product, capacity, references=None) -> dict:
     """F and Req. 10 from sine tests: ``records`` [(period, t, dP [pu]), ...] over their fit windows.
 
-    |F| = (A_P / A_f)(df_FCR / dP_ss,theoretical) (Eq. 7, A_f = 0.1 Hz), phase of dP against the
-    control error -df (Eq. 8, negative when power lags), unwrapped from the longest period.
+    |F| = (A_P / A_f)(df_FCR / dP_ss,theoretical) (Eq. 7), phase of dP against the control error
+    -df (Eq. 8, negative when power lags), unwrapped from the longest period. ``references``:
+    the control error's own fit [(A_f [Hz], phase [rad]), ...] per record (a measured log);
+    None: the simulated tests' 0.1 sin(w t), (0.1 Hz, 0).
     Returns dict(periods, gain, phase_deg, f (complex), linearity).
     """
     fits = [fit_sine(t, dp, period) for period, t, dp in records]
+    if references is None:
+        references = [(SINE_AMPLITUDE_HZ, 0.0)] * len(records)
     periods = np.asarray([r[0] for r in records], np.float64)
-    gains = np.asarray([(r.amplitude / SINE_AMPLITUDE_HZ) * (pr.df_fcr_hz / capacity) for r in fits])
-    ph = unwrap_from_longest(periods, [r.phase for r in fits])
+    gains = np.asarray([(r.amplitude / a_f) * (pr.df_fcr_hz / capacity)
+                        for r, (a_f, _) in zip(fits, references)])
+    ph = unwrap_from_longest(periods, [r.phase - ph_e for r, (_, ph_e) in zip(fits, references)])
     return dict(periods=periods, gain=gains, phase_deg=np.degrees(ph), f=gains * np.exp(1j * ph),
                 linearity=np.asarray([r.linearity for r in fits]))
 
@@ -178,7 +183,8 @@ def evaluate_step_sequence(dp, dt, capacity, ends=None) -> dict:
         ends = np.cumsum([int(round(h / dt)) for _, h in STEP_SEQUENCE])
     m = int(round(STEADY_WINDOW_S / dt))
     starts = np.concatenate([[0], ends[:-1]])
-    level = [float(np.mean(dp[max(e - m, s):e])) for s, e in zip(starts, ends)]
+    level = [float(np.mean(dp[max(e - m, s):e])) if e > s else float("nan")
+             for s, e in zip(starts, ends)]
     base = 0.5 * (level[2] + level[5])
     out = dict(p_ss=dict(zip(("0", "1", "2", "3"), level[2:])), baseline=base)
     for key, idx, sign in (("49.9", 3, 1.0), ("50.1", 4, -1.0)):
