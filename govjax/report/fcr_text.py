@@ -11,8 +11,8 @@ def format_report(rep: FcrReport) -> str:
     pr = product(rep.product)
     p = rep.params
     lines = [
-        f"govjax fcr: {pr.name.upper()} prequalification check (Nordic FCR technical requirements, "
-        "2023, rev. 2025-03-28)",
+        f"govjax fcr: {pr.name.upper()} prequalification check (Nordic FCR technical requirements "
+        "v1.1, 2025-03-28)",
         f"settings: Kp {float(p.kp):g}, Ki {float(p.ki):.4g} 1/s, bp {float(p.bp):g}, "
         f"Tf {float(p.tf):g} s, dead zone {float(p.dead_zone):g} pu, floating dead zone "
         f"{float(p.floating_dead_zone):g} pu; Ty {rep.mech.ty:g} s, By {rep.mech.by:g} pu, "
