@@ -94,3 +94,23 @@ def test_t_fme_is_reported_and_changes_the_verdict(capsys):
     assert req8(without)["passed"] and not req8(with_fme)["passed"]
     cap = with_fme["capacity"]
     assert set(cap) >= {"k_ss", "k_dyn", "k", "capacity_pu"} and "capacity_mw" not in cap
+
+
+def test_fcr_d_plot_mode_shifting_and_readings(tmp_path, capsys):
+    """FCR-D: Req. 9 is evaluated (10-70 s, with --mode-shifting 10-300 s), the six-panel plot is
+    written, the readings are reported, and the JSON names every requirement's source."""
+    out = tmp_path / "d.png"
+    res = _run(capsys, ["fcr", "--product", "fcr-d-up", *SETTING, "--plot", str(out),
+                        "--ramp-times", "printed", "--req4-integrand", "positive",
+                        "--rated-mw", "50"])
+    assert res["periods_s"] == [10.0, 15.0, 25.0, 40.0, 50.0, 60.0, 70.0]
+    assert res["readings"] == {"ramp_times": "printed", "req4_integrand": "positive"}
+    ids = {(r["id"], r["basis"]) for r in res["requirements"]}
+    assert {("Req. 9", "simulated"), ("Req. 9", "linear"), ("Req. 1b", "simulated"),
+            ("Req. 4", "simulated"), ("Req. 10", "simulated")} <= ids
+    assert all(r["source"] for r in res["requirements"])
+    cap = res["capacity"]
+    assert cap["capacity_mw"] == pytest.approx(cap["capacity_pu"] * 50)
+    assert out.stat().st_size > 20_000
+    ms = _run(capsys, ["fcr", "--product", "fcr-d-up", *SETTING, "--mode-shifting"])
+    assert ms["periods_s"][-3:] == [90.0, 150.0, 300.0] and len(ms["sine_tests"]) == 10
