@@ -148,6 +148,7 @@ def evaluate_ramps(t, dp_act, pr: Product, bp, reading: str = "rate",
     out = dict(levels=levels, capacity_pu=cap, reading=reading)
     out.update(evaluate_req1(levels, pr, bp))
     out["activation"] = evaluate_activation(t, dp_act, cap, times[4][0])
+    out["req2"], out["req3_s"] = out["activation"]["req2"], out["activation"]["req3_s"]
     out["deactivation"] = evaluate_deactivation(t, dp_act, cap, times[0][0], integrand)
     return out
 

@@ -113,12 +113,14 @@ REQ1_SLACK = 0.05
 
 def static_activation_loss(p: GovernorParams):
     """Fraction of the theoretical stationary FCR-N activation at 49.9 Hz lost to the dead zones
-    in Req. 1's step sequence: the dead zone takes its half width off the 0.1 Hz step, and the
-    floating dead zone half its band (its output trails by half the band: +, then - around the
-    two 50.0 Hz holds, whose mean 1/2 (P_ss,0 + P_ss,3) is the baseline of Eq. 1-2; the PI with
-    droop is exact in steady state). Req. 1 allows 5 %."""
+    in Req. 1's step sequence, counted conservatively: the dead zone takes its half width off the
+    0.1 Hz step, the floating dead zone its whole band. Against the baseline 1/2 (P_ss,0 + P_ss,3)
+    of Eq. 1-2 the floating dead zone's exact loss is half its band (its output trails by half the
+    band, + and - around the two 50.0 Hz holds); the other half is kept as room for what this
+    count leaves out (the backlash, and the droop loop not quite settled after 5 min: 1-3 % for
+    Table 3's settings). Req. 1 allows 5 %."""
     step = 0.1 / 50.0
-    return (p.dead_zone + 0.5 * p.floating_dead_zone) / step
+    return (p.dead_zone + p.floating_dead_zone) / step
 
 
 def _fcr_margins(p, prod, mech, t_fme):
