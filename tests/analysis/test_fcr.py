@@ -506,3 +506,19 @@ def test_cli_register_and_table(capsys):
     assert "Req. 2" in text and "Req. 4" in text and "FAIL" in text
     assert res["product"] == "fcr-d-up" and res["passed"] is False
     assert cli_main(["fcr", "--bp", "-1"]) == 2
+
+
+@pytest.mark.parametrize("params", [r.settings for r in TABLE3[:2]] + [TABLE3[4].settings],
+                         ids=["table3-1", "table3-2", "table3-5"])
+def test_tuner_req1_settling_matches_the_simulated_step_sequence(params):
+    """The tuner's closed-form Req. 1 ratios (slow mode of the PI with droop) against the exact
+    simulated step sequence without backlash: within 1.5e-3 (measured 1e-3: servo, delay and
+    turbine left out)."""
+    from govjax.analysis.tuning.constraints import req1_settling_ratios
+
+    t, f, ends = fcr.step_profile()
+    dp = fcr.simulate_response(params, f[None], mech=NO_BACKLASH)[0]
+    r = fcr.evaluate_step_sequence(dp, 0.01, float(fcr.product("fcr-n").capacity_pu(params.bp)),
+                                   ends)
+    up, down = (float(x) for x in req1_settling_ratios(params))
+    assert abs(up - r["49.9"]["ratio"]) < 1.5e-3 and abs(down - r["50.1"]["ratio"]) < 1.5e-3

@@ -103,7 +103,7 @@ def constraint_values(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
         if m.performance is not None:
             out["fcr_performance"] = cons.fcr_margin - m.performance
         if cons.fcr == "fcr-n":
-            out["fcr_activation"] = static_activation_loss(p) / (0.9 * REQ1_SLACK) - 1.0
+            out["fcr_activation"] = req1_shortfall(p) / (0.9 * REQ1_SLACK) - 1.0
     return out
 
 
@@ -112,15 +112,45 @@ REQ1_SLACK = 0.05
 
 
 def static_activation_loss(p: GovernorParams):
-    """Fraction of the theoretical stationary FCR-N activation at 49.9 Hz lost to the dead zones
-    in Req. 1's step sequence, counted conservatively: the dead zone takes its half width off the
-    0.1 Hz step, the floating dead zone its whole band. Against the baseline 1/2 (P_ss,0 + P_ss,3)
-    of Eq. 1-2 the floating dead zone's exact loss is half its band (its output trails by half the
-    band, + and - around the two 50.0 Hz holds); the other half is kept as room for what this
-    count leaves out (the backlash, and the droop loop not quite settled after 5 min: 1-3 % for
-    Table 3's settings). Req. 1 allows 5 %."""
+    """Fraction of the theoretical stationary FCR-N activation lost to the dead zones in Req. 1's
+    step sequence: the dead zone takes its half width off the 0.1 Hz step, the floating dead zone
+    half its band (its output trails by half the band, + and - around the two 50.0 Hz holds whose
+    mean 1/2 (P_ss,0 + P_ss,3) is the baseline of Eq. 1-2). Req. 1 allows 5 %."""
     step = 0.1 / 50.0
-    return (p.dead_zone + p.floating_dead_zone) / step
+    return (p.dead_zone + 0.5 * p.floating_dead_zone) / step
+
+
+REQ1_STEPS = ((30.0, 0.5), (60.0, -0.5), (360.0, 1.0), (660.0, -2.0), (960.0, 1.0))
+"""The FCR-N step sequence as steps of the control error (time [s], size in 0.1 Hz)."""
+REQ1_HOLD_ENDS = (360.0, 660.0, 960.0, 1260.0)
+"""Ends of the holds of P_ss,0 ... P_ss,3 [s]; each P_ss is the mean of the last 60 s."""
+
+
+def req1_settling_ratios(p: GovernorParams, window: float = 60.0):
+    """Req. 1's ratios (49.9 Hz, 50.1 Hz mirrored) of the PI with droop alone (jnp): a unit step of
+    the error gives 1 - r e^(s1 t), r = 1/(1 + bp Kp), s1 = -bp Ki/(1 + bp Kp) (the slow mode; the
+    servo, delay, filter and turbine settle within seconds), summed over the sequence and
+    averaged over each P_ss window in closed form. Matches the simulated step sequence within
+    1e-3 for Table 3's settings; < 1 where the droop loop has not settled in 5 min."""
+    r = 1.0 / (1.0 + p.bp * p.kp)
+    s1 = -p.bp * p.ki / (1.0 + p.bp * p.kp)
+    levels = []
+    for end in REQ1_HOLD_ENDS:
+        lv = 0.0
+        for tk, a in REQ1_STEPS:
+            if tk < end:
+                m = (jnp.exp(s1 * (end - tk)) - jnp.exp(s1 * (end - window - tk))) / (window * s1)
+                lv = lv + a * (1.0 - r * m)
+        levels.append(lv)
+    base = 0.5 * (levels[0] + levels[3])
+    return levels[1] - base, base - levels[2]
+
+
+def req1_shortfall(p: GovernorParams):
+    """1 - the smaller Req. 1 ratio: settling (``req1_settling_ratios``) plus the dead zones'
+    loss (``static_activation_loss``); Req. 1 allows 5 %."""
+    up, down = req1_settling_ratios(p)
+    return 1.0 - jnp.minimum(up, down) + static_activation_loss(p)
 
 
 def _fcr_margins(p, prod, mech, t_fme):
@@ -147,7 +177,7 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
         lin_ok = lin["stability_margin"] >= 0 and n_enc == 0 and (
             m.performance is None or lin["performance_margin"] >= 0)
         if cons.fcr == "fcr-n":
-            lin["static_activation_margin"] = float(REQ1_SLACK - static_activation_loss(p))
+            lin["static_activation_margin"] = float(REQ1_SLACK - req1_shortfall(jnp_params(p)))
             lin_ok = lin_ok and lin["static_activation_margin"] >= 0
         fc = dict(product=cons.fcr, linear=lin, linear_passed=bool(lin_ok))
         sim = cons.confirm_fcr if simulated_fcr is None else simulated_fcr
