@@ -1,4 +1,8 @@
-"""``govjax fcr``: Nordic FCR-N / FCR-D prequalification checks of a setting."""
+"""``govjax fcr``: Nordic FCR-N / FCR-D prequalification checks of a setting.
+
+``govjax fcr evaluate LOG... --test sine|steps|ramps`` evaluates measured test logs (CSV:
+time_s, frequency_hz, power_mw or power_pu) by the same code as the simulated tests;
+``govjax fcr --write-logs DIR`` writes the simulated tests in that format."""
 
 from __future__ import annotations
 
@@ -6,11 +10,13 @@ import argparse
 import json
 
 from .._json import jsonable
-from ..analysis.fcr import PRODUCTS, assess, paper_summary
+from ..analysis.fcr import (PRODUCTS, RAMP_READINGS, REQ4_INTEGRANDS, T_FME_S, assess,
+                            paper_summary)
+from ..analysis.fcr import logs as fcr_logs
 from ..model.governor import Mechanics
-from ..model.turbine import HydroTurbine
-from ..report.fcr_text import format_report, format_summary
 from ..model.plant import plant_dict
+from ..model.turbine import HydroTurbine
+from ..report.fcr_text import format_log_result, format_report, format_summary
 from .options import add_plant_options, add_settings_options, plant_from, settings_from
 
 
@@ -27,6 +33,32 @@ def add_arguments(p: argparse.ArgumentParser, with_json: bool = True) -> None:
     p.add_argument("--plot", metavar="OUT.png", help="write the Nyquist / performance / test plot")
     p.add_argument("--paper-tables", action="store_true",
                    help="instead of one setting: the paper's Table 3 settings and Table 4 filters")
+    g = p.add_argument_group("test conditions and readings of the requirements")
+    g.add_argument("--t-fme", type=float, default=T_FME_S, metavar="S",
+                   help="frequency-measurement lag T_FME of F_FME = 1/(1 + s T_FME), applied to "
+                        "Req. 8 and 9 [s] (1.0, the default for an internally injected test "
+                        "signal; 0 switches it off)")
+    g.add_argument("--mode-shifting", action="store_true",
+                   help="FCR-D: the unit shifts modes, so Req. 8/9 also cover the 90, 150 and "
+                        "300 s sine tests (run in the high-stability mode)")
+    g.add_argument("--ramp-times", choices=RAMP_READINGS, default="rate",
+                   help="FCR-D ramps: 'rate' generates each ramp from its rate and target "
+                        "(default), 'printed' keeps the printed end times")
+    g.add_argument("--req4-integrand", choices=REQ4_INTEGRANDS, default="signed",
+                   help="Req. 4: integrate the signed difference dP - ref (the formula, default) "
+                        "or only its positive part (the prose)")
+    g.add_argument("--rated-mw", type=float, default=None, metavar="MW",
+                   help="rated power of the unit [MW]: the capacity is also given in MW, logs "
+                        "in MW are normalised by it")
+    g = p.add_argument_group("test logs")
+    g.add_argument("logs", nargs="*", metavar="evaluate LOG",
+                   help="'evaluate' and the CSV logs of a unit's tests (time_s, frequency_hz, "
+                        "power_mw or power_pu), evaluated instead of simulated tests")
+    g.add_argument("--test", choices=fcr_logs.TESTS, default=None,
+                   help="which test the logs hold (with evaluate): sine (several files or one), "
+                        "steps (FCR-N) or ramps (FCR-D)")
+    g.add_argument("--write-logs", metavar="DIR",
+                   help="write the simulated tests as CSV logs into DIR")
     if with_json:
         p.add_argument("--json", action="store_true", help="print the result as JSON")
 
@@ -50,8 +82,20 @@ def run(args) -> dict:
     plant = plant_from(argparse.Namespace(**dict(vars(args), tw=None)) if ideal else args)
     mech = plant.actuator
     turbine = HydroTurbine(tw=0.0 if ideal else plant.grid.tw)
+    if not args.t_fme >= 0:
+        raise ValueError(f"--t-fme {args.t_fme} must be >= 0 s (0 switches the measurement lag "
+                         "off)")
+    if args.rated_mw is not None and not args.rated_mw > 0:
+        raise ValueError(f"--rated-mw {args.rated_mw} must be > 0 MW")
+    if args.rated_mw is None and plant.unit.rated_mw is not None:
+        args.rated_mw = float(plant.unit.rated_mw)     # the plant file's rated power
+    options = dict(t_fme=args.t_fme, mode_shifting=args.mode_shifting,
+                   ramp_reading=args.ramp_times, req4_integrand=args.req4_integrand,
+                   rated_mw=args.rated_mw)
+    if args.logs:
+        return _evaluate_logs(args)
     if getattr(args, "paper_tables", False):
-        rows = paper_summary(args.product, mech=mech, turbine=turbine, dt=args.dt)
+        rows = paper_summary(args.product, mech=mech, turbine=turbine, dt=args.dt, **options)
         res = jsonable(dict(product=args.product, rows=rows, plant=_plant_json(plant, ideal)))
         if args.json:
             print(json.dumps(res, indent=1))
@@ -60,9 +104,11 @@ def run(args) -> dict:
         return res
     p = settings_from(args, plant)
     rep = assess(p, args.product, mech=mech, turbine=turbine, dt=args.dt,
-                 keep_series=bool(args.plot))
+                 keep_series=bool(args.plot or args.write_logs), **options)
     res = rep.as_dict()
     res["plant"] = _plant_json(plant, ideal)
+    if args.write_logs:
+        res["logs"] = fcr_logs.write_simulated_logs(rep, args.write_logs, args.rated_mw)
     if args.plot:
         from ..report import fcr_figures as fcr_plots
 
@@ -75,6 +121,24 @@ def run(args) -> dict:
         print(format_report(rep))
         if args.plot:
             print(f"wrote {args.plot}")
+        if args.write_logs:
+            print(f"wrote {len(res['logs'])} logs into {args.write_logs}")
+    return res
+
+
+def _evaluate_logs(args) -> dict:
+    """``govjax fcr evaluate LOG...``: the requirements of measured logs."""
+    if args.logs[0] != "evaluate" or len(args.logs) < 2:
+        raise ValueError("give the logs as 'govjax fcr evaluate LOG... --test sine|steps|ramps'")
+    if args.test is None:
+        raise ValueError("say which test the logs hold: --test sine, steps or ramps")
+    res = jsonable(fcr_logs.evaluate(args.logs[1:], args.product, args.test, args.bp,
+                                     rated_mw=args.rated_mw, t_fme=args.t_fme,
+                                     reading=args.ramp_times, integrand=args.req4_integrand))
+    if args.json:
+        print(json.dumps(res, indent=1))
+    else:
+        print(format_log_result(res))
     return res
 
 

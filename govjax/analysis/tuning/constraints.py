@@ -63,9 +63,13 @@ class Constraints:
     """Target margin of the linear FCR checks during optimisation (>= 0 passes)."""
     confirm_fcr: bool = True
     """Confirm FCR compliance of every result by the simulated tests (``fcr.assess``)."""
+    fcr_t_fme: float = fcr_mod.T_FME_S
+    """T_FME of the frequency measurement F_FME = 1/(1 + s T_FME) in the FCR checks [s]
+    (the requirements' default 1 s for an internally injected signal; 0: off)."""
 
     def as_dict(self) -> dict:
         return dict(max_response_time_s=self.max_response_time, fcr=self.fcr,
+                    fcr_t_fme_s=self.fcr_t_fme,
                     stability=f"spectral radius < 1 of the one-step Jacobian at dt "
                               f"{self.stability_dt} s (backlash and dead zones at zero width)")
 
@@ -74,6 +78,8 @@ class Constraints:
             raise ValueError(f"max response time {self.max_response_time} must be > 0 s")
         if self.fcr is not None:
             fcr_mod.product(self.fcr)
+        if not self.fcr_t_fme >= 0:
+            raise ValueError(f"T_FME {self.fcr_t_fme} must be >= 0 s (0 switches it off)")
 
 
 def constraint_values(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
@@ -91,13 +97,13 @@ def constraint_values(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
     if cons.max_response_time is not None:
         out["response_time"] = response_time(p.kp, p.ki, p.bp) / cons.max_response_time - 1.0
     if cons.fcr is not None:
-        m = fcr_mod.fcr_margins(p, cons.fcr, mech=mech,
+        m = fcr_mod.fcr_margins(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme,
                                 temperature=cons.fcr_temperature if smooth else None)
         out["fcr_stability"] = cons.fcr_margin - m.stability
         if m.performance is not None:
             out["fcr_performance"] = cons.fcr_margin - m.performance
         if cons.fcr == "fcr-n":
-            out["fcr_activation"] = static_activation_loss(p) / (0.9 * REQ1_SLACK) - 1.0
+            out["fcr_activation"] = req1_shortfall(p) / (0.9 * REQ1_SLACK) - 1.0
     return out
 
 
@@ -106,19 +112,52 @@ REQ1_SLACK = 0.05
 
 
 def static_activation_loss(p: GovernorParams):
-    """Fraction of the theoretical stationary FCR-N activation at 49.9 Hz lost to the dead zones
-    in Req. 1's step sequence: the dead zone takes its half width off the 0.1 Hz step, and the
-    floating dead zone, left at the top of its band by the 49.95 Hz pre-step, its whole band
-    (the PI with droop is exact in steady state). Req. 1 allows 5 %."""
+    """Fraction of the theoretical stationary FCR-N activation lost to the dead zones in Req. 1's
+    step sequence: the dead zone takes its half width off the 0.1 Hz step, the floating dead zone
+    half its band (its output trails by half the band, + and - around the two 50.0 Hz holds whose
+    mean 1/2 (P_ss,0 + P_ss,3) is the baseline of Eq. 1-2). Req. 1 allows 5 %."""
     step = 0.1 / 50.0
-    return (p.dead_zone + p.floating_dead_zone) / step
+    return (p.dead_zone + 0.5 * p.floating_dead_zone) / step
 
 
-def _fcr_margins(p, prod, mech):
-    return fcr_mod.fcr_margins(p, prod, mech=mech)
+REQ1_STEPS = ((30.0, 0.5), (60.0, -0.5), (360.0, 1.0), (660.0, -2.0), (960.0, 1.0))
+"""The FCR-N step sequence as steps of the control error (time [s], size in 0.1 Hz)."""
+REQ1_HOLD_ENDS = (360.0, 660.0, 960.0, 1260.0)
+"""Ends of the holds of P_ss,0 ... P_ss,3 [s]; each P_ss is the mean of the last 60 s."""
 
 
-_fcr_margins_jit = jax.jit(_fcr_margins, static_argnames=("prod", "mech"))
+def req1_settling_ratios(p: GovernorParams, window: float = 60.0):
+    """Req. 1's ratios (49.9 Hz, 50.1 Hz mirrored) of the PI with droop alone (jnp): a unit step of
+    the error gives 1 - r e^(s1 t), r = 1/(1 + bp Kp), s1 = -bp Ki/(1 + bp Kp) (the slow mode; the
+    servo, delay, filter and turbine settle within seconds), summed over the sequence and
+    averaged over each P_ss window in closed form. Matches the simulated step sequence within
+    1e-3 for Table 3's settings; < 1 where the droop loop has not settled in 5 min."""
+    r = 1.0 / (1.0 + p.bp * p.kp)
+    s1 = -p.bp * p.ki / (1.0 + p.bp * p.kp)
+    levels = []
+    for end in REQ1_HOLD_ENDS:
+        lv = 0.0
+        for tk, a in REQ1_STEPS:
+            if tk < end:
+                m = (jnp.exp(s1 * (end - tk)) - jnp.exp(s1 * (end - window - tk))) / (window * s1)
+                lv = lv + a * (1.0 - r * m)
+        levels.append(lv)
+    base = 0.5 * (levels[0] + levels[3])
+    return levels[1] - base, base - levels[2]
+
+
+def req1_shortfall(p: GovernorParams):
+    """1 - the smaller Req. 1 ratio: settling (``req1_settling_ratios``) plus the dead zones'
+    loss (``static_activation_loss``); Req. 1 allows 5 %."""
+    up, down = req1_settling_ratios(p)
+    return 1.0 - jnp.minimum(up, down) + static_activation_loss(p)
+
+
+def _fcr_margins(p, prod, mech, t_fme):
+    return fcr_mod.fcr_margins(p, prod, mech=mech, t_fme=t_fme)
+
+
+_fcr_margins_jit = jax.jit(_fcr_margins, static_argnames=("prod", "mech", "t_fme"))
 
 
 def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
@@ -130,18 +169,20 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
                response_time_ok=cons.max_response_time is None or tr <= cons.max_response_time)
     ok = st["stable"] and res["response_time_ok"]
     if cons.fcr is not None:
-        m = _fcr_margins_jit(jnp_params(p), prod=cons.fcr, mech=mech)
+        m = _fcr_margins_jit(jnp_params(p), prod=cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
+        n_enc = fcr_mod.encirclements(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
         lin = dict(stability_margin=float(m.stability),
-                   performance_margin=None if m.performance is None else float(m.performance))
-        lin_ok = lin["stability_margin"] >= 0 and (m.performance is None
-                                                  or lin["performance_margin"] >= 0)
+                   performance_margin=None if m.performance is None else float(m.performance),
+                   encirclements=n_enc, t_fme_s=cons.fcr_t_fme)
+        lin_ok = lin["stability_margin"] >= 0 and n_enc == 0 and (
+            m.performance is None or lin["performance_margin"] >= 0)
         if cons.fcr == "fcr-n":
-            lin["static_activation_margin"] = float(REQ1_SLACK - static_activation_loss(p))
+            lin["static_activation_margin"] = float(REQ1_SLACK - req1_shortfall(jnp_params(p)))
             lin_ok = lin_ok and lin["static_activation_margin"] >= 0
         fc = dict(product=cons.fcr, linear=lin, linear_passed=bool(lin_ok))
         sim = cons.confirm_fcr if simulated_fcr is None else simulated_fcr
         if sim and st["stable"]:
-            rep = fcr_mod.assess(p, cons.fcr, mech=mech)
+            rep = fcr_mod.assess(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
             fc["simulated_passed"] = bool(rep.passed)
             fc["failed"] = [f"{r.id} {r.name} ({r.basis})" for r in rep.requirements
                             if not r.passed]
