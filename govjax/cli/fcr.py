@@ -93,7 +93,7 @@ def run(args) -> dict:
                    ramp_reading=args.ramp_times, req4_integrand=args.req4_integrand,
                    rated_mw=args.rated_mw)
     if args.logs:
-        return _evaluate_logs(args)
+        return _evaluate_logs(args, settings_from(args, plant).bp)
     if getattr(args, "paper_tables", False):
         rows = paper_summary(args.product, mech=mech, turbine=turbine, dt=args.dt, **options)
         res = jsonable(dict(product=args.product, rows=rows, plant=_plant_json(plant, ideal)))
@@ -126,13 +126,14 @@ def run(args) -> dict:
     return res
 
 
-def _evaluate_logs(args) -> dict:
-    """``govjax fcr evaluate LOG...``: the requirements of measured logs."""
+def _evaluate_logs(args, bp: float) -> dict:
+    """``govjax fcr evaluate LOG...``: the requirements of measured logs, the power normalised
+    by the droop ``bp`` (``--bp``, else the plant's in-service droop)."""
     if args.logs[0] != "evaluate" or len(args.logs) < 2:
         raise ValueError("give the logs as 'govjax fcr evaluate LOG... --test sine|steps|ramps'")
     if args.test is None:
         raise ValueError("say which test the logs hold: --test sine, steps or ramps")
-    res = jsonable(fcr_logs.evaluate(args.logs[1:], args.product, args.test, args.bp,
+    res = jsonable(fcr_logs.evaluate(args.logs[1:], args.product, args.test, bp,
                                      rated_mw=args.rated_mw, t_fme=args.t_fme,
                                      reading=args.ramp_times, integrand=args.req4_integrand))
     if args.json:

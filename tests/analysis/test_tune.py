@@ -180,8 +180,14 @@ def test_stability_constraint_gradient_matches_finite_differences():
 
 
 def test_fcr_constraint_reports_the_papers_compliant_rows():
+    """With the document's measurement lag (T_FME 1 s) Table 3 row 5 (Kp 5, Ki 5/12) passes
+    FCR-N and row 4 (Kp 5, Ki 10/12) does not (Req. 8 0.32 < 0.41, linear); without the lag
+    row 4 passes (0.50). The defaults fail either way."""
     cons = T.Constraints(fcr="fcr-n")
-    assert T.check_constraints(P(kp=5.0, ki=10 / 12), cons, simulated_fcr=False)["feasible"]
+    assert T.check_constraints(P(kp=5.0, ki=5 / 12), cons, simulated_fcr=False)["feasible"]
+    assert not T.check_constraints(P(kp=5.0, ki=10 / 12), cons, simulated_fcr=False)["feasible"]
+    no_lag = T.Constraints(fcr="fcr-n", fcr_t_fme=0.0)
+    assert T.check_constraints(P(kp=5.0, ki=10 / 12), no_lag, simulated_fcr=False)["feasible"]
     assert not T.check_constraints(P(), cons, simulated_fcr=False)["feasible"]
 
 

@@ -250,11 +250,18 @@ def _infeasible_message(problem: Problem, start, p, ex, cons, minimise_wear, eps
             s, problem.constraints, problem.mech, problem.grid, simulated_fcr=False)["feasible"]]
         if len(fails) == 2:
             why.append(f"no setting found passes {problem.constraints.fcr} within the bounds")
+    at = ", ".join(f"{k}={getattr(p, k):.4g}" for k in problem.space.names)
+    if best is not None and best <= bound and problem.constraints.fcr:
+        # the bound is reachable within the linearised constraints: what failed is the
+        # confirmation by the simulated tests
+        return (f"infeasible: settings within the bounds reach a {what} of {best:.6g} {unit} "
+                f"(bound {bound:.6g} {unit}, e.g. at {at}) and pass the linearised "
+                f"{problem.constraints.fcr} checks, but none found passes the simulated "
+                f"{problem.constraints.fcr} tests (see govjax fcr for the failing requirement)")
     msg = (f"infeasible: no setting within the bounds and constraints has a {what} of at most "
            f"{bound:.6g} {unit}")
     if best is not None:
-        msg += f"; the best reachable is about {best:.6g} {unit} at " + ", ".join(
-            f"{k}={getattr(p, k):.4g}" for k in problem.space.names)
+        msg += f"; the best reachable is about {best:.6g} {unit} at {at}"
     if why:
         msg += " (" + "; ".join(why) + ")"
     return msg
