@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from ..analysis.calibrate import BOUNDS, FIT_NAMES, FitOptions, align, calibrate
-from ..data.gvo import GVO_UNITS, read_gvo
+from ..data.gvo import read_gvo
 from ..data.records import DataError
-from .options import (add_data_options, add_numerics_options, add_plant_options,
+from .options import (add_data_options, add_gvo_options, add_numerics_options, add_plant_options,
                       add_settings_options, emit, load_record, numerics_from, plant_from,
                       settings_from)
 
@@ -87,17 +87,6 @@ def run(args):
     return res
 
 
-def _gvo_options(p) -> None:
-    g = p.add_argument_group("measured GVO")
-    g.add_argument("--gvo-column", help="GVO column (default: by name, e.g. 'gvo', 'opening')")
-    g.add_argument("--gvo-time-column", help="time column of the GVO file")
-    g.add_argument("--gvo-unit", choices=list(GVO_UNITS), default="auto",
-                   help="pu (0..1 of stroke) or percent (default: detected, reported)")
-    g.add_argument("--stroke", type=float, help="full stroke in the file's unit (e.g. mm)")
-    g.add_argument("--gvo-max-gap", type=float, default=10.0, metavar="S",
-                   help="interpolate GVO gaps up to S s; longer ones split it (default 10)")
-    g.add_argument("--gvo-start", help="start of the GVO period (timestamp or seconds)")
-    g.add_argument("--gvo-end", help="end of the GVO period")
 
 
 def register(sub, common) -> None:
@@ -107,7 +96,7 @@ def register(sub, common) -> None:
                                          "the calibrated plant file")
     p.add_argument("file", metavar="GVO_FILE", help="measured GVO (CSV/Parquet, folder, "
                                                     "archive)")
-    _gvo_options(p)
+    add_gvo_options(p)
     c = p.add_argument_group("calibration")
     c.add_argument("--fit", default="ty,by,td", metavar="NAMES",
                    help=f"constants to fit, comma-separated, of {','.join(FIT_NAMES)} (default "

@@ -6,12 +6,12 @@ from typing import Optional
 
 from ..analysis.gvo import DEFAULT_THRESHOLDS, PAPER_THRESHOLD, compare, gvo_summary
 from ..data.records import DataError
-from ..data.gvo import GVO_UNITS, read_gvo
+from ..data.gvo import read_gvo
 from ..model.plant import plant_dict
 from ..report.figures import plot_compare, plot_sweep
 from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
                       load_record, numerics_from, settings_from)
-from .options import add_plant_options, plant_from
+from .options import add_gvo_options, add_plant_options, plant_from
 
 
 def _thresholds(text: Optional[str]):
@@ -74,16 +74,7 @@ def register(sub, common) -> None:
                                    "against a threshold sweep (Figure 5); with --data, "
                                    "simulated against measured (Figure 4)")
     p.add_argument("file", metavar="FILE", help="measured GVO (CSV/Parquet, folder, archive)")
-    g = p.add_argument_group("measured GVO")
-    g.add_argument("--gvo-column", help="GVO column (default: by name, e.g. 'gvo', 'opening')")
-    g.add_argument("--gvo-time-column", help="time column of the GVO file")
-    g.add_argument("--gvo-unit", choices=list(GVO_UNITS), default="auto",
-                   help="pu (0..1 of stroke) or percent (default: detected, reported)")
-    g.add_argument("--stroke", type=float, help="full stroke in the file's unit (e.g. mm)")
-    g.add_argument("--gvo-max-gap", type=float, default=10.0, metavar="S",
-                   help="interpolate GVO gaps up to S s; longer ones split it (default 10)")
-    g.add_argument("--gvo-start", help="start of the GVO period (timestamp or seconds)")
-    g.add_argument("--gvo-end", help="end of the GVO period")
+    g = add_gvo_options(p)
     g.add_argument("--thresholds", metavar="LIST",
                    help="thresholds [pu], comma-separated (default 0 and 1e-6..1e-2)")
     g.add_argument("--plot", metavar="PNG", help="write the threshold sweep (Figure 5) here")

@@ -246,3 +246,20 @@ def common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--progress", dest="progress", action="store_true",
                    default=_progress_default(), help="show a progress bar (default: on a terminal)")
     p.add_argument("--no-progress", dest="progress", action="store_false")
+
+
+def add_gvo_options(p: argparse.ArgumentParser):
+    """The measured-GVO reading options (``gvo``, ``calibrate``); returns their group."""
+    from ..data.gvo import GVO_UNITS
+
+    g = p.add_argument_group("measured GVO")
+    g.add_argument("--gvo-column", help="GVO column (default: by name, e.g. 'gvo', 'opening')")
+    g.add_argument("--gvo-time-column", help="time column of the GVO file")
+    g.add_argument("--gvo-unit", choices=list(GVO_UNITS), default="auto",
+                   help="pu (0..1 of stroke) or percent (default: detected, reported)")
+    g.add_argument("--stroke", type=float, help="full stroke in the file's unit (e.g. mm)")
+    g.add_argument("--gvo-max-gap", type=float, default=10.0, metavar="S",
+                   help="interpolate GVO gaps up to S s; longer ones split it (default 10)")
+    g.add_argument("--gvo-start", help="start of the GVO period (timestamp or seconds)")
+    g.add_argument("--gvo-end", help="end of the GVO period")
+    return g
