@@ -71,6 +71,12 @@ class Mechanics(NamedTuple):
     """T_d, pure delay [s]; Table 1: 0.097. At most ``TD_MAX_S`` (``Numerics.max_delay``)."""
 
 
+def as_jnp(p):
+    """The same NamedTuple (settings, actuator) with every field a float64 JAX scalar (or array):
+    the form the scan's traced inputs take. Works on concrete and traced values alike."""
+    return type(p)(*[jnp.asarray(v, jnp.float64) for v in p])
+
+
 def validate_settings(p: GovernorParams, mech: Mechanics | None = None) -> None:
     """Raise ValueError naming the problem and the fix for settings that make no sense."""
     problems = []

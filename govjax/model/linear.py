@@ -39,7 +39,7 @@ def step_matrices(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechani
     """
     cfg = gv.StepConfig.make(dt, mech, "smooth")  # the shortest buffer that holds Td
     mc = gv.mech_coefficients(mech._replace(by=0.0), cfg)
-    p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
+    p = gv.as_jnp(p)
     p = p._replace(dead_zone=jnp.zeros(()), floating_dead_zone=jnp.zeros(()))
     c = gv.coefficients(p, cfg)
     gc = gr.coefficients(grid, dt)
@@ -80,7 +80,7 @@ def linear_stability(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mech
     >>> round(linear_stability(GovernorParams())["spectral_radius"], 6) < 1
     True
     """
-    p = GovernorParams(*[jnp.asarray(float(v)) for v in p])
+    p = gv.as_jnp(p)
     rc, rg = (float(v) for v in _radii_jit(p, dt=float(dt), mech=mech, grid=grid))
     rho = max(rc, rg)
     rate = -math.log(rho) / dt if rho > 0 else math.inf

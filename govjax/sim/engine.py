@@ -208,8 +208,8 @@ def run_inputs(p: GovernorParams, cfg: SimConfig, temperature=0.0, *,
             gv.validate_settings(reference)
         except ValueError as e:
             raise ValueError(f"reference governor: {e}") from None
-    p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
-    ref = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in reference])
+    p = gv.as_jnp(p)
+    ref = gv.as_jnp(reference)
     mech = Mechanics(*[jnp.asarray(v, jnp.float64) for v in mech])
     grid = gr.traced(grid)
     return RunInputs(p, gv.coefficients(p, cfg.step), ref, gv.coefficients(ref, cfg.step),

@@ -41,7 +41,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model.governor import GovernorParams, Mechanics
+from ..model.governor import GovernorParams, Mechanics, as_jnp
 from ..model.grid import GridParams
 from ..model.numerics import Numerics
 from .engine import make_config, run_inputs
@@ -151,7 +151,7 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
                                     (mech, grid, reference))
     n = df.size - 1
     chunk = chunk_intervals or default_chunk(n, method)
-    base = GovernorParams(*[jnp.asarray(float(v), jnp.float64) for v in params])
+    base = as_jnp(params)
     known = dict(params._asdict(), **{k: getattr(mech, f) for k, f in MECH_WRT.items()},
                  **{k: getattr(grid, f) for k, f in GRID_WRT.items()})
     theta = jnp.asarray([float(known[k]) for k in wrt], jnp.float64)

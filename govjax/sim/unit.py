@@ -40,7 +40,7 @@ def run_unit(p: GovernorParams, e, e0, cfg: gv.StepConfig, turbine, mech: Mechan
     dP is relative to the initial steady state; row k's sample j is at t = j dt. ``cfg`` and
     ``turbine`` are static (hashable), the actuator ``mech`` traced.
     """
-    p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in p])
+    p = gv.as_jnp(p)
     mech = Mechanics(*[jnp.asarray(v, jnp.float64) for v in mech])
     c = gv.coefficients(p, cfg)
     mc = gv.mech_coefficients(mech, cfg)

@@ -15,9 +15,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...model import filters
-from ...model.governor import GovernorParams, Mechanics
+from ...model.governor import GovernorParams, Mechanics, as_jnp
 from ...model.turbine import HydroTurbine
-from .products import (CROSSING_LIMIT, D_TIME_CONSTANT, F0, MARGIN_FACTOR, PERIODS,
+from .products import (D_TIME_CONSTANT, F0, MARGIN_FACTOR, PERIODS,
                        SINE_AMPLITUDE_HZ, STABILITY_RADIUS, T_FME_S, product)
 
 
@@ -75,7 +75,7 @@ def unit_response(params: GovernorParams, w, *, mech: Mechanics = Mechanics(),
     if filters_mode not in FILTER_MODES:
         raise ValueError(f"filters_mode must be one of {FILTER_MODES}, got {filters_mode!r}")
     pr = product(prod)
-    p = GovernorParams(*[jnp.asarray(v, jnp.float64) for v in params])
+    p = as_jnp(params)
     s = 1j * jnp.asarray(w, jnp.float64)
     c = p.kp + p.ki / s
     lag = 1.0 / (mech.ty * s + 1.0)

@@ -18,7 +18,7 @@ from ...model.turbine import HydroTurbine
 from ...sim.unit import run_unit
 from typing import NamedTuple
 
-from .products import (F0, PERIODS, RAMP_RATE_HZ_S, REQ1_BAND, REQ2_TIME_S, SINE_AMPLITUDE_HZ,
+from .products import (F0, PERIODS, REQ1_BAND, SINE_AMPLITUDE_HZ,
                        STATIONARY_PERIODS, Product, product)
 
 

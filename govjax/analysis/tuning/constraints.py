@@ -18,7 +18,7 @@ from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
 from ...model.linear import linear_stability, response_time, spectral_radii
 from .. import fcr as fcr_mod
-from .space import jnp_params
+from ...model.governor import as_jnp
 
 MIN_DECAY_RATE = 1e-3
 """Stability margin used in optimisation: the slowest linear mode must decay at >= 1e-3 1/s
@@ -169,7 +169,7 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
                response_time_ok=cons.max_response_time is None or tr <= cons.max_response_time)
     ok = st["stable"] and res["response_time_ok"]
     if cons.fcr is not None:
-        m = _fcr_margins_jit(jnp_params(p), prod=cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
+        m = _fcr_margins_jit(as_jnp(p), prod=cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
         n_enc = fcr_mod.encirclements(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
         lin = dict(stability_margin=float(m.stability),
                    performance_margin=None if m.performance is None else float(m.performance),
@@ -177,7 +177,7 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
         lin_ok = lin["stability_margin"] >= 0 and n_enc == 0 and (
             m.performance is None or lin["performance_margin"] >= 0)
         if cons.fcr == "fcr-n":
-            lin["static_activation_margin"] = float(REQ1_SLACK - req1_shortfall(jnp_params(p)))
+            lin["static_activation_margin"] = float(REQ1_SLACK - req1_shortfall(as_jnp(p)))
             lin_ok = lin_ok and lin["static_activation_margin"] >= 0
         fc = dict(product=cons.fcr, linear=lin, linear_passed=bool(lin_ok))
         sim = cons.confirm_fcr if simulated_fcr is None else simulated_fcr

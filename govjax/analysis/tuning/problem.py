@@ -32,7 +32,8 @@ from ...model.numerics import Numerics
 from ...sim.engine import make_config
 from .constraints import Constraints, constraint_values
 from .proxy import Proxy, exact_batch, proxy_batch, proxy_windows
-from .space import Space, jnp_params
+from ...model.governor import as_jnp
+from .space import Space
 
 EXACT_BATCH = 8
 """Settings per vmapped exact run (measured on 2 cores: ~3x the throughput of one at a time)."""
@@ -141,7 +142,7 @@ class ProxyRuns:
         self.window_intervals = self.windows.shape[1] - 1
         self.chunk = int(min(3600, self.window_intervals))
         self.steps = len(self.windows_idx) * self.window_intervals * cfg.n_sub
-        self.base = jnp_params(space.base)
+        self.base = as_jnp(space.base)
 
     def _batch(self, thetas, base, temperature, with_jac):
         return proxy_batch(thetas, base, self.windows, jnp.asarray(temperature), cfg=self.cfg,
@@ -162,7 +163,7 @@ class ProxyRuns:
         d = GovernorParams()
         theta = np.tile([float(getattr(d, k)) for k in self.space.names], (batch, 1))
         # the default settings themselves (not the base, which may differ in untuned entries)
-        v, _ = self._batch(jnp.asarray(theta), jnp_params(d), self.spec.t_end, True)
+        v, _ = self._batch(jnp.asarray(theta), as_jnp(d), self.spec.t_end, True)
         return np.asarray(v)[0]
 
 

@@ -43,11 +43,6 @@ dead zone of 1.5e-5 pu (0.75 mHz), a dead zone of 7.5e-6 pu: negligible effects,
 off."""
 
 
-def jnp_params(p: GovernorParams) -> GovernorParams:
-    """A setting with every entry a 0-d jnp array (traced, not static, under jit)."""
-    return GovernorParams(*[jnp.asarray(float(v)) for v in p])
-
-
 def parse_params(text) -> tuple:
     """``"kp,ki,tf,floating_dead_zone"`` (or a sequence) -> validated tuple of names."""
     if text is None:
