@@ -27,7 +27,39 @@ def register(sub, common) -> None:
                         "settings (kp, ki, bp, tf, dead_zone, floating_dead_zone) and the "
                         "plant's constants (ty, by, td servo lag, backlash, delay; tw, k "
                         "turbine; m, d grid); default the five settings")
+    add_wear_options(p)
     p.set_defaults(func=run)
+
+
+def add_wear_options(p) -> None:
+    g = p.add_argument_group("fatigue (rainflow)")
+    g.add_argument("--wear", action="store_true",
+                   help="add rainflow cycle counts and damage sums of the GVO and of the unit's "
+                        "power (reversals smaller than --threshold are ignored)")
+    g.add_argument("--wear-exponents", default="1,3,5", metavar="M,...",
+                   help="S-N exponents m of the damage sums sum n_i r_i^m (default 1,3,5; "
+                        "m = 1 gives half the travel)")
+
+
+def wear_from(args):
+    """The rainflow spec of --wear and --wear-exponents (None without --wear)."""
+    if not args.wear:
+        return None
+    from ..sim.wear import WearSpec, parse_exponents
+
+    try:
+        ms = parse_exponents(args.wear_exponents)
+    except ValueError as e:
+        raise CLIError(f"--wear-exponents: {e}") from None
+    return WearSpec(threshold=float(args.threshold), exponents=ms)
+
+
+def _wear_text(wear: dict) -> str:
+    lines = []
+    for name, b in wear.items():
+        dmg = ", ".join(f"m={m}: {v:.4g}" for m, v in b["damage_sum"].items())
+        lines.append(f"rainflow {name}: {b['cycles']:g} cycles; damage sums {dmg}")
+    return "\n".join(lines)
 
 
 def run(args):
@@ -41,6 +73,10 @@ def run(args):
     p = settings_from(args, plant)
     if args.grad and args.mode != "smooth":
         raise CLIError("--grad needs --mode smooth (exact mode is not differentiable)")
+    wear = wear_from(args)
+    if wear is not None and is_segmented(rec):
+        raise CLIError("--wear needs one uninterrupted record, but long gaps split this one "
+                       f"into {len(rec.segments)} segments: choose one with --start/--end")
     if is_segmented(rec):
         from ..sim.segments import simulate_segments
 
@@ -56,7 +92,8 @@ def run(args):
     else:
         r = simulator.simulate(df, p, interval_s=rec.interval_s, numerics=numerics,
                                mode=args.mode, temperature=args.temperature,
-                               progress=args.progress, **simulation_kwargs(plant))
+                               progress=args.progress, wear=wear or False,
+                               **simulation_kwargs(plant))
         res = simulator.result_dict(r)
     res.update(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
                mode=args.mode)
@@ -77,13 +114,16 @@ def run(args):
             f"(threshold {numerics.threshold} pu, GVO at {numerics.output_step} s)\n"
             f"closed-loop frequency: 50 - mean {r.freq_mean_offset_hz:.4e} Hz, "
             f"std {r.freq_std_hz:.5f} Hz (measured: {r.measured_mean_offset_hz:.4e} Hz, "
-            f"{r.measured_std_hz:.5f} Hz)\n"
+            f"{r.measured_std_hz:.5f} Hz); minutes outside 49.9-50.1 Hz "
+            f"{r.freq_minutes_outside_band:.1f} (measured {r.measured_minutes_outside_band:.1f})\n"
             f"over {r.duration_s:.0f} s of {info['source']}; dt {numerics.dt} s, input "
             f"{info['input_interp_used']}; {args.mode} mode"
             + (f"\ninput resampled {info['resampled']}" if info.get("resampled") else "")
             + (f"\n{res['segments']['simulated']} segments simulated separately from steady "
                f"state and summed ({res['segments']['skipped']} shorter than "
                f"{args.min_segment:g} s left out)" if "segments" in res else ""))
+    if "wear" in res:
+        text += "\n" + _wear_text(res["wear"])
     if args.grad:
         text += "\nsensitivities (smooth, T = %g pu):\n" % args.temperature + "\n".join(
             f"  d {o} / d {k} = {v:+.4e} {res['grad_units'][o][k]}"

@@ -19,9 +19,10 @@ from ..model.governor import GovernorParams, Mechanics, validate_settings
 from ..model.grid import GridParams
 from ..model.numerics import Numerics
 from . import indicators as mt
+from . import wear as wr
 from .engine import (F0, SimConfig, SimState, chunk_record, finalize, initial_state, is_traced,
                      make_config, record_chunk, record_intervals, run_chunk, run_chunk_jit,
-                     run_inputs)
+                     run_chunk_wear, run_inputs)
 
 
 def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: float) -> np.ndarray:
@@ -66,11 +67,17 @@ class SimResult(NamedTuple):
     measured_mean_offset_hz: Any
     measured_std_hz: Any
     duration_s: float
+    freq_minutes_outside_band: Any = math.nan
+    """Minutes of the closed loop's frequency outside 49.9-50.1 Hz, counted at the input
+    samples (NaN where not counted: ``SimConfig.band``)."""
+    measured_minutes_outside_band: Any = math.nan
+    """The same of the measured frequency, at the same readings."""
 
 
 def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
     """The indicators of a finished state (``engine.finalize``, or merged chunks)."""
     nan = jnp.nan
+    band = _band_minutes(cfg, s)
     dist, amount, raw = cfg.indicators.summary(s.mov) if cfg.open_loop else (nan, nan, nan)
     if cfg.closed_loop:
         mean, std = mt.mean_std(s.freq)
@@ -78,7 +85,17 @@ def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
     else:
         off = std = nan
     mmean, mstd = mt.mean_std(s.meas)
-    return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s)
+    return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s, *band)
+
+
+def _band_minutes(cfg: SimConfig, s: SimState) -> tuple:
+    """(closed loop, measured) minutes outside the band: each counted reading stands for one
+    input interval."""
+    if not cfg.band:
+        return jnp.nan, jnp.nan
+    minutes = cfg.n_sub * cfg.step.dt / 60.0
+    sim = s.band.sim * minutes if cfg.closed_loop else jnp.nan
+    return sim, s.band.meas * minutes
 
 
 def _prepare(df, interval_s, numerics, params=GovernorParams(), mech=Mechanics()):
@@ -102,11 +119,13 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
              numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
              grid: GridParams = GridParams(), mode: str = "exact", temperature: float = 0.0,
              open_loop: bool = True, closed_loop: bool = True, progress: bool = False,
-             reference: GovernorParams = GovernorParams()) -> SimResult:
+             reference: GovernorParams = GovernorParams(), wear=False) -> SimResult:
     """Simulate one setting over a record of frequency deviations ``df`` [pu], every ``interval_s``.
 
     Returns the movement indicators of the open-loop governor and the statistics of the
-    closed-loop frequency (both accumulated inside the scan). ``reference``: the settings in
+    closed-loop frequency (both accumulated inside the scan), with the minutes outside
+    49.9-50.1 Hz. ``wear``: True (or a ``wear.WearSpec``) adds the rainflow counts of the GVO
+    and of the unit's power (``WearSimResult.wear``, see ``wear_spec``). ``reference``: the settings in
     service when ``df`` was measured (the grid inverse's reference governor; default Table 1).
     ``mech`` and ``grid`` are traced: a new value does not recompile.
 
@@ -118,13 +137,24 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
     True
     """
     df, (nxt, valid) = _prepare(df, interval_s, numerics, params, mech)
-    cfg = make_config(interval_s, numerics, mode, open_loop, closed_loop, mech)
+    cfg = replace(make_config(interval_s, numerics, mode, open_loop, closed_loop, mech),
+                  band=True)
+    spec = wear_spec(wear, numerics)
+    if spec is not None:
+        cfg = _wear_config(cfg)
     ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
-    s = _advance(ri, cfg, initial_state(cfg, df[0], grid), nxt, valid, progress)
+    s = initial_state(cfg, df[0], grid)
+    if spec is None:
+        s = _advance(ri, cfg, s, nxt, valid, progress)
+    else:
+        s, counts = _advance_wear(ri, cfg, s, nxt, valid, spec, progress)
     s = finalize(cfg, s)
-    return jax.tree_util.tree_map(
+    r = jax.tree_util.tree_map(
         lambda v: float(v) if isinstance(v, jax.Array) else v,
         summarize(cfg, s, (df.size - 1) * interval_s))
+    if spec is None:
+        return r
+    return WearSimResult(*r, wear=_wear_block(counts, spec, numerics, grid))
 
 
 def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0,
@@ -198,10 +228,15 @@ def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0,
 
 
 def result_dict(r: SimResult) -> dict:
-    return dict(distance_pu=r.distance_pu, movements=r.movements,
-                raw_distance_pu=r.raw_distance_pu, freq_mean_offset_hz=r.freq_mean_offset_hz,
-                freq_std_hz=r.freq_std_hz, measured_mean_offset_hz=r.measured_mean_offset_hz,
-                measured_std_hz=r.measured_std_hz, duration_s=r.duration_s)
+    d = dict(distance_pu=r.distance_pu, movements=r.movements,
+             raw_distance_pu=r.raw_distance_pu, freq_mean_offset_hz=r.freq_mean_offset_hz,
+             freq_std_hz=r.freq_std_hz, measured_mean_offset_hz=r.measured_mean_offset_hz,
+             measured_std_hz=r.measured_std_hz, duration_s=r.duration_s,
+             freq_minutes_outside_band=r.freq_minutes_outside_band,
+             measured_minutes_outside_band=r.measured_minutes_outside_band)
+    if getattr(r, "wear", None) is not None:
+        d["wear"] = r.wear
+    return d
 
 
 def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
@@ -234,3 +269,70 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
                                checkpoint=True)
     return outs["y_open"].reshape(-1)
 
+
+
+class WearSimResult(NamedTuple):
+    """``SimResult``'s fields (same names, same order), then the rainflow counts."""
+
+    distance_pu: Any
+    movements: Any
+    raw_distance_pu: Any
+    freq_mean_offset_hz: Any
+    freq_std_hz: Any
+    measured_mean_offset_hz: Any
+    measured_std_hz: Any
+    duration_s: float
+    freq_minutes_outside_band: Any
+    measured_minutes_outside_band: Any
+    wear: dict
+    """{"gvo": block, "power": block}, each ``wear.wear_dict``: cycles, damage_sum,
+    range_histogram, threshold_pu, signal."""
+
+
+def wear_spec(wear, numerics: Numerics):
+    """The rainflow spec that ``simulate``'s ``wear`` asks for: None (False), the numerics'
+    threshold with the default exponents (True), or the ``wear.WearSpec`` given."""
+    if wear is False or wear is None:
+        return None
+    if wear is True:
+        return wr.WearSpec(threshold=float(numerics.threshold))
+    if not isinstance(wear, wr.WearSpec):
+        raise ValueError(f"wear must be True, False or a govjax.sim.wear.WearSpec, got {wear!r}")
+    return wear
+
+
+def _wear_config(cfg: SimConfig) -> SimConfig:
+    if not (cfg.open_loop and cfg.fast):
+        raise ValueError("wear counts need the open-loop governor (open_loop=True)")
+    return replace(cfg, wear=True)
+
+
+def _advance_wear(ri, cfg, s, nxt, valid, spec, progress=False):
+    """``_advance`` that also counts the rainflow cycles of each chunk's GVO and unit power at
+    the output step, carrying the residue: only one chunk of samples is ever held. Returns
+    (state, (GVO count, power count)), both from the steady state 0 at the record's start."""
+    it = range(nxt.shape[0])
+    if progress and nxt.shape[0] > 1:
+        from tqdm.auto import tqdm
+
+        it = tqdm(it, desc="simulating (wear)", unit="chunk", leave=False)
+    cy, cp = wr.rainflow_init(spec, 0.0), wr.rainflow_init(spec, 0.0)
+    for i in it:
+        s, y, pw = run_chunk_wear(ri, s, (jnp.asarray(nxt[i]), jnp.asarray(valid[i])), cfg)
+        keep = np.asarray(valid[i])
+        cy = wr.rainflow_feed(cy, np.asarray(y)[keep], spec)
+        cp = wr.rainflow_feed(cp, np.asarray(pw)[keep], spec)
+    return s, (wr.rainflow_finish(cy, spec), wr.rainflow_finish(cp, spec))
+
+
+def _wear_block(counts, spec, numerics: Numerics, grid: GridParams) -> dict:
+    step = numerics.output_step
+    return dict(
+        gvo=wr.wear_dict(counts[0], spec,
+                         "guide-vane opening of the governor under study driven by the "
+                         f"measured frequency [pu of stroke], sampled every {step:g} s from its "
+                         "steady state at the record's start"),
+        power=wr.wear_dict(counts[1], spec,
+                           "the unit's mechanical power from that opening, (1 - Tw s) / "
+                           f"(1 + 0.5 Tw s) with Tw = {float(grid.tw):g} s [pu of the unit's "
+                           f"rating], sampled every {step:g} s; the same threshold in pu"))

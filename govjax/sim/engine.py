@@ -85,6 +85,12 @@ class SimConfig:
     fast: bool = True
     """Run the rearranged loop ``_interval_fast`` (False: the plain ``_interval``, same
     results; kept for comparisons). Part of the jit cache key, being static."""
+    wear: bool = False
+    """Also emit, at every output sample, the open-loop GVO and the unit's power from it
+    (``run_chunk_wear``: the rainflow counts of ``govjax.sim.wear``); needs the fast loop."""
+    band: bool = False
+    """Also count the input samples at which the closed-loop and the measured frequency are
+    outside the band ``indicators.BAND_HZ`` (``indicators.BandCount``)."""
 
     @property
     def n_out(self) -> int:
@@ -152,6 +158,8 @@ class SimState(NamedTuple):
     loop: Optional[ClosedLoop]
     freq: Optional[mt.Moments]   # simulated frequency deviation [Hz]
     meas: mt.Moments             # measured frequency deviation [Hz]
+    unit: Any = None             # the unit's turbine lag state on the open-loop GVO (cfg.wear)
+    band: Any = None             # samples outside the frequency band (cfg.band)
 
 
 def initial_state(cfg: SimConfig, df0, grid: GridParams) -> SimState:
@@ -171,6 +179,8 @@ def initial_state(cfg: SimConfig, df0, grid: GridParams) -> SimState:
         loop,
         mt.moments_init() if cfg.closed_loop else None,
         mt.moments_init(),
+        jnp.zeros((), jnp.float64) if (cfg.wear and cfg.open_loop) else None,
+        mt.band_init() if cfg.band else None,
     )
 
 
@@ -248,6 +258,9 @@ def _interval_start(cfg: SimConfig, s: SimState, xs):
     f0 = s.f_prev
     meas = mt.moments_step(s.meas, F0 * f0, valid)
     freq = mt.moments_step(s.freq, F0 * s.loop.df, valid) if cfg.closed_loop else s.freq
+    if cfg.band:
+        s = s._replace(band=mt.band_step(s.band, F0 * s.loop.df if cfg.closed_loop else None,
+                                         F0 * f0, valid))
     slope = f1 - f0
     n = cfg.n_sub
 
@@ -330,10 +343,11 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
     taps0 = tuple(gv.ring_taps(g.buf, 0, cfg.step, ri.mc) for g in gs)
     loop = s.loop
     carry0 = (gs, taps0, s.mov) + ((loop.q_ref, loop.w_f, loop.q, loop.df)
-                                   if cfg.closed_loop else (None,) * 4)
+                                   if cfg.closed_loop else (None,) * 4) + (s.unit,)
+    unit_grid = ri.grid._replace(k=1.0) if cfg.wear else None
 
     def step(carry, jj, sample):
-        gs, taps, mov, q_ref, w_f, q, df = carry
+        gs, taps, mov, q_ref, w_f, q, df, unit = carry
         pos = jj % ln
         fm = value(jj)
         err = {"open": -fm, "ref": -fm, "gov": -df if cfg.closed_loop else None}
@@ -352,25 +366,30 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
             q_ref, w_f, dpl = grid_inverse_step(q_ref, w_f, y["ref"], fm, value(jj + 1), ri.grid,
                                                 ri.gc)
             q, df = plant_grid_step(q, df, y["gov"], dpl, ri.grid, ri.gc)
-        return tuple(new_gs), tuple(new_taps), mov, q_ref, w_f, q, df
+        out = None
+        if cfg.wear:
+            # the unit's own power (turbine gain 1, pu of its rating) on the open-loop GVO
+            unit, pw = gr.plant_step(unit, y["open"], unit_grid, ri.gc)
+            out = (y["open"], pw) if sample else None
+        return (tuple(new_gs), tuple(new_taps), mov, q_ref, w_f, q, df, unit), out
 
     def block(carry, b):
         # m_out steps; the first is an output sample, the others an inner loop
         base = b * cfg.m_out
-        carry = step(carry, base, True)
+        carry, out = step(carry, base, True)
         if cfg.m_out > 1:
-            carry = jax.lax.fori_loop(1, cfg.m_out, lambda j, cr: step(cr, base + j, False),
+            carry = jax.lax.fori_loop(1, cfg.m_out, lambda j, cr: step(cr, base + j, False)[0],
                                       carry, unroll=UNROLL)
-        return carry, None
+        return carry, out
 
-    carry, _ = jax.lax.scan(block, carry0, jnp.arange(cfg.n_out))
-    gs, _, mov, q_ref, w_f, q, df = carry
+    carry, outs = jax.lax.scan(block, carry0, jnp.arange(cfg.n_out))
+    gs, _, mov, q_ref, w_f, q, df, unit = carry
     for k, grp in enumerate(groups):
         g = gs[k]._replace(buf=gv.ring_to_ordered(gs[k].buf, n, cfg.step))
         state.update(zip(grp, _unstack(g, len(grp))))
     if cfg.closed_loop:
         loop = ClosedLoop(state["ref"], q_ref, w_f, state["gov"], q, df)
-    return s._replace(f_prev=f1, open=state["open"], mov=mov, loop=loop), None
+    return s._replace(f_prev=f1, open=state["open"], mov=mov, loop=loop, unit=unit), outs
 
 
 def _body(cfg: SimConfig, stacked: bool = True):
@@ -414,6 +433,14 @@ def record_chunk(ri, s, xs, cfg):
 @partial(jax.jit, static_argnames=("cfg",))
 def run_chunk_jit(ri, s, xs, cfg):
     return run_chunk(ri, cfg, s, xs)
+
+
+@partial(jax.jit, static_argnames=("cfg",))
+def run_chunk_wear(ri, s, xs, cfg):
+    """``run_chunk`` of a ``cfg.wear`` configuration, also returning the open-loop GVO [pu] and
+    the unit's power [pu of its rating] at every output sample: ([chunk, n_out], same)."""
+    s, (y, pw) = jax.lax.scan(partial(_interval_fast, ri, cfg), s, xs)
+    return s, y, pw
 
 
 def finalize(cfg: SimConfig, s: SimState) -> SimState:

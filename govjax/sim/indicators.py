@@ -220,6 +220,40 @@ def moments_step(m: Moments, x, valid=True) -> Moments:
     return Moments(m.n + w, m.s1 + w * x, m.s2 + w * x * x)
 
 
+BAND_HZ = 0.1
+"""Half width of the Nordic frequency-quality band [Hz]: the TSOs count the minutes outside
+49.9-50.1 Hz."""
+
+
+BAND_EDGE_TOL_HZ = 1e-9
+"""A reading on the band's edge (49.9 or 50.1 Hz, up to this rounding [Hz] of the conversion to
+pu and back) is inside."""
+
+
+class BandCount(NamedTuple):
+    """Input samples at which the frequency was outside 50 +- ``BAND_HZ`` (strictly, beyond
+    ``BAND_EDGE_TOL_HZ``)."""
+
+    sim: jnp.ndarray
+    """Of the closed loop's simulated frequency (0 without a closed loop)."""
+    meas: jnp.ndarray
+    """Of the measured frequency, at the same readings."""
+
+
+def band_init() -> BandCount:
+    z = jnp.zeros((), jnp.float64)
+    return BandCount(z, z)
+
+
+def band_step(b: BandCount, dev_sim_hz, dev_meas_hz, valid=True) -> BandCount:
+    """Count one reading of the deviations from 50 Hz [Hz] (``dev_sim_hz`` None: no closed
+    loop)."""
+    w = jnp.where(valid, 1.0, 0.0) if valid is not True else 1.0
+    out = lambda d: w * jnp.where(jnp.abs(d) > BAND_HZ + BAND_EDGE_TOL_HZ, 1.0, 0.0)  # noqa: E731
+    return BandCount(b.sim + (0.0 if dev_sim_hz is None else out(dev_sim_hz)),
+                     b.meas + out(dev_meas_hz))
+
+
 def moments_total(m: Moments) -> Moments:
     """The moments of consecutive chunks together, from their ``Moments`` stacked along a
     first axis (NumPy): the counts, sums and sums of squares add."""
