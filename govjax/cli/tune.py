@@ -35,6 +35,29 @@ def add_tuner_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--proxy-days", default="3", metavar="D",
                    help="days of data in the proxy, in 6 h windows spread over the record "
                         "('all' for everything; default 3)")
+    add_wear_objective_options(g)
+
+
+def add_wear_objective_options(g) -> None:
+    g.add_argument("--objective", default="distance", metavar="distance|amount|damage:M",
+                   help="the wear minimised: GV movement distance (default), the number of "
+                        "movements, or the rainflow damage sum of the GVO with S-N exponent M "
+                        "(e.g. damage:3; the optimiser follows a smooth proxy, results are "
+                        "judged by the exact count)")
+    g.add_argument("--max-minutes-outside", type=float, metavar="MIN",
+                   help="keep only settings whose closed-loop frequency is outside "
+                        "49.9-50.1 Hz for at most MIN minutes over the data (checked on the "
+                        "exact results; default: no bound)")
+
+
+def objective_from(args):
+    """The wear objective of --objective (a one-line error naming the choices)."""
+    from ..analysis.tuning.objective import parse_objective
+
+    try:
+        return parse_objective(args.objective)
+    except ValueError as e:
+        raise cli.CLIError(f"--objective: {e}") from None
 
 
 def proxy_from(args) -> Proxy:
@@ -54,9 +77,11 @@ def problem_from_args(args, df, interval_s: float, numerics):
     space = Space.make(parse_params(args.params), parse_bounds(args.bounds), base=start)
     space.check_start(start)
     problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
-                      constraints=Constraints(args.max_response_time, args.fcr),
+                      constraints=Constraints(args.max_response_time, args.fcr,
+                                              max_minutes_outside=args.max_minutes_outside),
                       proxy=proxy_from(args), amount_weight=args.amount_weight,
-                      progress=args.progress, **simulation_kwargs(plant))
+                      progress=args.progress, objective=objective_from(args),
+                      **simulation_kwargs(plant))
     return problem, start
 
 

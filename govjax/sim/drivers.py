@@ -72,6 +72,9 @@ class SimResult(NamedTuple):
     samples (NaN where not counted: ``SimConfig.band``)."""
     measured_minutes_outside_band: Any = math.nan
     """The same of the measured frequency, at the same readings."""
+    damage_proxy: Any = math.nan
+    """Smooth mode's differentiable proxy of the GVO's rainflow damage sum D_M [pu^M]
+    (``indicators.damage_proxy_step``; NaN unless its exponent M was set)."""
 
 
 def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
@@ -85,7 +88,8 @@ def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
     else:
         off = std = nan
     mmean, mstd = mt.mean_std(s.meas)
-    return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s, *band)
+    dmg = cfg.indicators.damage(s.mov) if cfg.open_loop else nan
+    return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s, *band, dmg)
 
 
 def _band_minutes(cfg: SimConfig, s: SimState) -> tuple:
@@ -119,13 +123,15 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
              numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
              grid: GridParams = GridParams(), mode: str = "exact", temperature: float = 0.0,
              open_loop: bool = True, closed_loop: bool = True, progress: bool = False,
-             reference: GovernorParams = GovernorParams(), wear=False) -> SimResult:
+             reference: GovernorParams = GovernorParams(), wear=False,
+             damage_exponent: float = 0.0) -> SimResult:
     """Simulate one setting over a record of frequency deviations ``df`` [pu], every ``interval_s``.
 
     Returns the movement indicators of the open-loop governor and the statistics of the
     closed-loop frequency (both accumulated inside the scan), with the minutes outside
     49.9-50.1 Hz. ``wear``: True (or a ``wear.WearSpec``) adds the rainflow counts of the GVO
-    and of the unit's power (``WearSimResult.wear``, see ``wear_spec``). ``reference``: the settings in
+    and of the unit's power (``WearSimResult.wear``, see ``wear_spec``); ``damage_exponent``
+    M > 0 in smooth mode adds the differentiable damage proxy (``SimResult.damage_proxy``). ``reference``: the settings in
     service when ``df`` was measured (the grid inverse's reference governor; default Table 1).
     ``mech`` and ``grid`` are traced: a new value does not recompile.
 
@@ -139,6 +145,8 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
     df, (nxt, valid) = _prepare(df, interval_s, numerics, params, mech)
     cfg = replace(make_config(interval_s, numerics, mode, open_loop, closed_loop, mech),
                   band=True)
+    if damage_exponent:
+        cfg = with_damage_proxy(cfg, damage_exponent)
     spec = wear_spec(wear, numerics)
     if spec is not None:
         cfg = _wear_config(cfg)
@@ -284,6 +292,7 @@ class WearSimResult(NamedTuple):
     duration_s: float
     freq_minutes_outside_band: Any
     measured_minutes_outside_band: Any
+    damage_proxy: Any
     wear: dict
     """{"gvo": block, "power": block}, each ``wear.wear_dict``: cycles, damage_sum,
     range_histogram, threshold_pu, signal."""
@@ -299,6 +308,16 @@ def wear_spec(wear, numerics: Numerics):
     if not isinstance(wear, wr.WearSpec):
         raise ValueError(f"wear must be True, False or a govjax.sim.wear.WearSpec, got {wear!r}")
     return wear
+
+
+def with_damage_proxy(cfg: SimConfig, exponent: float) -> SimConfig:
+    """``cfg`` whose smooth indicators also accumulate the damage proxy of exponent M."""
+    if cfg.step.mode == "exact":
+        raise ValueError("the damage proxy is smooth mode's (mode='smooth'); exact mode counts "
+                         "the rainflow cycles themselves (wear=True)")
+    if not (math.isfinite(exponent) and exponent >= 1):
+        raise ValueError(f"damage exponent M = {exponent} must be >= 1")
+    return replace(cfg, indicators=mt.indicators_for("smooth", damage_exponent=exponent))
 
 
 def _wear_config(cfg: SimConfig) -> SimConfig:

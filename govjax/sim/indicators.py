@@ -87,18 +87,41 @@ class SmoothMovementState(NamedTuple):
     mu: jnp.ndarray        # smooth "moving" indicator of the last step, in [0, 1)
     turns: jnp.ndarray     # sum of |sigma_k - sigma_{k-1}| (smooth)
     distance: jnp.ndarray  # sum of smooth |dy| [pu]
+    dirn: jnp.ndarray    # smooth direction of the last moving step, in [-1, 1]
+    run: jnp.ndarray     # length of the monotone run in progress [pu] (damage proxy)
+    damage: jnp.ndarray  # sum of 0.5 run^M over the runs ended (damage proxy)
 
 
 def smooth_movement_init() -> SmoothMovementState:
     z = jnp.zeros((), jnp.float64)
-    return SmoothMovementState(z, z, z, z, z)
+    return SmoothMovementState(z, z, z, z, z, z, z, z)
+
+
+def damage_proxy_step(ms: SmoothMovementState, sigma, ady, exponent) -> tuple:
+    """(dirn, run, damage) after one output sample: the differentiable proxy of the rainflow
+    damage sum D_M = sum n_i r_i^M. The direction of the last moving step persists through
+    stops (dirn = sigma + (1 - |sigma|) dirn_prev); a reversal, rev = (1 - dirn dirn_prev) / 2
+    in [0, 1], ends the run in progress and adds 0.5 run^M (each monotone leg a half cycle).
+    In the exact limit M = 1 gives half the travel, as rainflow's D_1 does; for M > 1 a
+    swing interrupted by a small reversal counts as two legs, where rainflow pairs the small
+    reversal off and keeps the swing whole (docs/wear.md: rank correlation over settings)."""
+    dirn = sigma + (1.0 - smooth_abs(sigma, SIGMA_SCALE)) * ms.dirn
+    rev = 0.5 * (1.0 - dirn * ms.dirn)
+    damage = ms.damage + rev * 0.5 * ms.run ** exponent
+    return dirn, (1.0 - rev) * ms.run + ady, damage
+
+
+def smooth_damage_total(ms: SmoothMovementState, exponent):
+    """The damage proxy of a finished record: the runs ended plus the one in progress."""
+    return ms.damage + 0.5 * ms.run ** exponent
 
 
 SIGMA_SCALE = 1e-6
 """Scale of the smooth |.| applied to changes of the smooth direction (dimensionless)."""
 
 
-def smooth_movement_step(ms: SmoothMovementState, y, scale, valid=True) -> SmoothMovementState:
+def smooth_movement_step(ms: SmoothMovementState, y, scale, valid=True,
+                         damage_exponent: float = 0.0) -> SmoothMovementState:
     """Smooth distance and amount at one output sample; ``scale`` s [pu per output step].
 
     - distance: sum of a smooth |dy| (``filters.smooth_abs``, exact for |dy| >= s but for a
@@ -112,8 +135,11 @@ def smooth_movement_step(ms: SmoothMovementState, y, scale, valid=True) -> Smoot
     dy = y - ms.y_prev
     sigma = smooth_sign(dy, scale)
     turn = smooth_abs(sigma - ms.sigma, SIGMA_SCALE)
-    new = SmoothMovementState(y, sigma, sigma * sigma, ms.turns + turn,
-                              ms.distance + smooth_abs(dy, scale))
+    ady = smooth_abs(dy, scale)
+    extra = (damage_proxy_step(ms, sigma, ady, damage_exponent) if damage_exponent
+             else (ms.dirn, ms.run, ms.damage))
+    new = SmoothMovementState(y, sigma, sigma * sigma, ms.turns + turn, ms.distance + ady,
+                              *extra)
     if valid is True:
         return new
     return _select(valid, new, ms)
@@ -163,6 +189,10 @@ class ExactMovement:
     def summary(self, ms: MovementState):
         return ms.distance, ms.count, ms.raw
 
+    def damage(self, ms: MovementState):
+        """Exact mode has no damage proxy (the rainflow counts are ``govjax.sim.wear``'s)."""
+        return jnp.nan
+
 
 @dataclass(frozen=True)
 class SmoothMovement:
@@ -170,23 +200,33 @@ class SmoothMovement:
 
     distance_scale: float = DISTANCE_SCALE
     """The smooth |dy| and sign use temperature x this [pu per output step]."""
+    damage_exponent: float = 0.0
+    """M of the damage proxy (``damage_proxy_step``); 0: not accumulated."""
 
     def init(self) -> SmoothMovementState:
         return smooth_movement_init()
 
     def step(self, ms: SmoothMovementState, y, valid, temperature) -> SmoothMovementState:
-        return smooth_movement_step(ms, y, temperature * self.distance_scale, valid)
+        return smooth_movement_step(ms, y, temperature * self.distance_scale, valid,
+                                    self.damage_exponent)
+
+    def damage(self, ms: SmoothMovementState):
+        """The damage proxy sum 0.5 run^M [pu^M] (NaN when not accumulated)."""
+        if not self.damage_exponent:
+            return jnp.nan
+        return smooth_damage_total(ms, self.damage_exponent)
 
     def finish(self, ms: SmoothMovementState) -> SmoothMovementState:
         return ms
 
     def reset(self, ms: SmoothMovementState) -> SmoothMovementState:
         z = jnp.zeros_like(ms.distance)
-        return ms._replace(turns=z, distance=z)
+        return ms._replace(turns=z, distance=z, damage=z)
 
     def merge(self, ms: SmoothMovementState) -> SmoothMovementState:
         last = jax.tree_util.tree_map(lambda a: a[-1], ms)
-        return last._replace(turns=np.sum(ms.turns), distance=np.sum(ms.distance))
+        return last._replace(turns=np.sum(ms.turns), distance=np.sum(ms.distance),
+                             damage=np.sum(ms.damage))
 
     def summary(self, ms: SmoothMovementState):
         return ms.distance, smooth_movement_amount(ms), ms.distance
@@ -195,11 +235,13 @@ class SmoothMovement:
 Indicators = Union[ExactMovement, SmoothMovement]
 
 
-def indicators_for(mode: str, threshold: float = 0.0, stop_tol: float = STOP_TOL) -> Indicators:
-    """The movement indicators of ``mode`` ("exact" or one of the smooth modes)."""
+def indicators_for(mode: str, threshold: float = 0.0, stop_tol: float = STOP_TOL,
+                   damage_exponent: float = 0.0) -> Indicators:
+    """The movement indicators of ``mode`` ("exact" or one of the smooth modes); smooth mode
+    with ``damage_exponent`` M > 0 also accumulates the damage proxy."""
     if mode == "exact":
         return ExactMovement(float(threshold), float(stop_tol))
-    return SmoothMovement()
+    return SmoothMovement(damage_exponent=float(damage_exponent))
 
 
 class Moments(NamedTuple):

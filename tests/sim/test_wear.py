@@ -152,3 +152,20 @@ def test_gvo_rainflow_equals_an_independent_count_on_a_held_out_day(shared_week)
 
     df, interp, _ = input_for_scan(shared_week.slice(4 * 86400, 5 * 86400))
     _gvo_check(df, interp)
+
+
+def test_minutes_outside_the_band_equal_a_count_on_the_recorded_trace():
+    """The closed loop's minutes outside 49.9-50.1 Hz (accumulated in the scan) equal a count
+    on ``trace``'s recorded frequency at the input readings; the measured ones a count on the
+    input. dt 0.01 s, linear input, readings every 1 s."""
+    df = random_frequency(400, seed=9, std_hz=0.09)
+    r = govjax.simulate(df[:-1])
+    tr = govjax.sim.drivers.trace(df, duration_s=df.size - 2)
+    n_out = 5                                   # output samples per 1 s interval at 0.2 s
+    f_cl = tr["f_cl_hz"][::n_out]
+    assert f_cl.size == df.size - 2
+    sim = np.sum(np.abs(f_cl - 50) > 0.1 + 1e-9) / 60
+    meas = np.sum(np.abs(50 * df[:-2]) > 0.1 + 1e-9) / 60
+    assert sim > 1 and meas > 1
+    assert r.freq_minutes_outside_band == pytest.approx(sim, abs=1e-12)
+    assert r.measured_minutes_outside_band == pytest.approx(meas, abs=1e-12)

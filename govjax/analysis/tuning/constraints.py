@@ -66,9 +66,14 @@ class Constraints:
     fcr_t_fme: float = fcr_mod.T_FME_S
     """T_FME of the frequency measurement F_FME = 1/(1 + s T_FME) in the FCR checks [s]
     (the requirements' default 1 s for an internally injected signal; 0: off)."""
+    max_minutes_outside: Optional[float] = None
+    """The closed loop's minutes outside 49.9-50.1 Hz over the record at most this [min];
+    None: no bound. A count, without a gradient: checked on the exact results only
+    (``minutes_outside_check``)."""
 
     def as_dict(self) -> dict:
         return dict(max_response_time_s=self.max_response_time, fcr=self.fcr,
+                    max_minutes_outside=self.max_minutes_outside,
                     fcr_t_fme_s=self.fcr_t_fme,
                     stability=f"spectral radius < 1 of the one-step Jacobian at dt "
                               f"{self.stability_dt} s (backlash and dead zones at zero width)")
@@ -78,6 +83,9 @@ class Constraints:
             raise ValueError(f"max response time {self.max_response_time} must be > 0 s")
         if self.fcr is not None:
             fcr_mod.product(self.fcr)
+        if self.max_minutes_outside is not None and not self.max_minutes_outside >= 0:
+            raise ValueError(f"max minutes outside 49.9-50.1 Hz {self.max_minutes_outside} "
+                             "must be >= 0 min")
         if not self.fcr_t_fme >= 0:
             raise ValueError(f"T_FME {self.fcr_t_fme} must be >= 0 s (0 switches it off)")
 
@@ -193,3 +201,14 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
         ok = ok and fc["passed"]
     res["feasible"] = bool(ok)
     return res
+
+
+def minutes_outside_check(cons: Constraints, ex: dict) -> dict:
+    """The bound on the minutes outside 49.9-50.1 Hz, on exact figures ``ex`` (with
+    ``freq_minutes_outside_band``): {} without a bound, else the figure, the bound and whether
+    it is met."""
+    if cons.max_minutes_outside is None:
+        return {}
+    m = float(ex["freq_minutes_outside_band"])
+    return dict(minutes_outside=dict(minutes=m, bound=float(cons.max_minutes_outside),
+                                     ok=bool(m <= cons.max_minutes_outside)))

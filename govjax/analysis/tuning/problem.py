@@ -29,8 +29,10 @@ from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
 from ...model.linear import step_matrices
 from ...model.numerics import Numerics
+from ...sim.drivers import with_damage_proxy
 from ...sim.engine import make_config
 from .constraints import Constraints, constraint_values
+from .objective import Objective
 from .proxy import Proxy, exact_batch, proxy_batch, proxy_windows
 from ...model.governor import as_jnp
 from .space import Space
@@ -101,6 +103,25 @@ class ExactRuns:
         self.grid, self.reference = grid, reference
         self.chunk = int(min(3600, df.size - 1))
         self._cache: dict = {}
+        self.damage = None
+        """(WearSpec, interval_s, Numerics) when the exact rainflow damage is wanted too
+        (``with_damage``)."""
+
+    def with_damage(self, exponent: float, interval_s: float, numerics: Numerics) -> None:
+        """Also count the exact rainflow damage sum D_M of every setting's GVO."""
+        from ...sim.wear import WearSpec
+
+        self.damage = (WearSpec(threshold=float(numerics.threshold), exponents=(exponent,)),
+                       interval_s, numerics)
+
+    def _damage_of(self, s: GovernorParams) -> dict:
+        from ...sim.drivers import simulate
+
+        spec, interval_s, numerics = self.damage
+        w = simulate(self.df, s, interval_s=interval_s, numerics=numerics, mech=self.mech,
+                     grid=self.grid, reference=self.reference, closed_loop=False,
+                     wear=spec).wear["gvo"]
+        return {f"damage_sum_m{m}": v for m, v in w["damage_sum"].items()}
 
     def _batch_size(self, n: int) -> int:
         """Few compiled shapes: always 8 on short records (compiling costs more than running
@@ -116,7 +137,10 @@ class ExactRuns:
         for s, row in zip(b, out):
             self._cache[s] = dict(distance_pu=float(row[0]), freq_std_hz=float(row[1]),
                                   movements=float(row[2]), freq_mean_offset_hz=float(row[3]),
-                                  raw_distance_pu=float(row[4]))
+                                  raw_distance_pu=float(row[4]),
+                                  freq_minutes_outside_band=float(row[5]))
+            if self.damage is not None:
+                self._cache[s].update(self._damage_of(s))
         self.cost.exact(len(b))
 
     def __call__(self, settings: Sequence[GovernorParams], desc: str = "exact") -> list:
@@ -180,11 +204,12 @@ class SurrogateFunctions(NamedTuple):
 
 
 def surrogate_functions(space: Space, cons: Constraints, mech: Mechanics, grid: GridParams,
-                        amount_weight: float) -> SurrogateFunctions:
+                        amount_weight: float, wear_index: int = 0) -> SurrogateFunctions:
     """Per member: the objective a_w wear + a_s std and the constraints std - eps_s,
     wear - eps_w and ``constraint_values`` (all relative to the defaults on the proxy), from
     the first-order surrogate v0 + J (theta(u) - theta0) of the proxy's values; and the step
-    matrices whose spectral radius the stability constraint bounds."""
+    matrices whose spectral radius the stability constraint bounds. ``wear_index``: the
+    column of the proxy's values that is the wear (``objective.VALUE_INDEX``)."""
     sp = space
     cnames = list(constraint_values(sp.params(jnp.asarray(sp.theta(jnp.zeros(sp.size)))),
                                     cons, mech, grid, stability=False).keys())
@@ -192,7 +217,7 @@ def surrogate_functions(space: Space, cons: Constraints, mech: Mechanics, grid: 
     def member(uu, v0, jac, th0, aw, as_, es, ew, ref):
         th = sp.theta(uu)
         v = v0 + jac @ (th - th0)
-        wear = v[0] / ref[0] + (amount_weight * v[2] / ref[2] if amount_weight else 0.0)
+        wear = v[wear_index] / ref[wear_index] + (amount_weight * v[2] / ref[2] if amount_weight else 0.0)
         std = v[1] / ref[1]
         cv = constraint_values(sp.params(th), cons, mech, grid, stability=False)
         return jnp.stack([aw * wear + as_ * std, std - es, wear - ew] + [cv[k] for k in cnames])
@@ -218,7 +243,8 @@ class Problem:
                  space: Optional[Space] = None, constraints: Constraints = Constraints(),
                  proxy: Proxy = Proxy(), mech: Mechanics = Mechanics(),
                  grid: GridParams = GridParams(), amount_weight: float = 0.0,
-                 progress: bool = False, reference: GovernorParams = GovernorParams()):
+                 progress: bool = False, reference: GovernorParams = GovernorParams(),
+                 objective: Objective = Objective()):
         df = _validated_record(df)
         if not amount_weight >= 0:
             raise ValueError(f"amount weight {amount_weight} must be >= 0")
@@ -227,17 +253,22 @@ class Problem:
         self.space = space or Space.make()
         self.constraints, self.proxy_spec, self.mech, self.grid = constraints, proxy, mech, grid
         self.amount_weight = float(amount_weight)
+        self.objective = objective
         self.progress = progress
-        cfg_exact = make_config(interval_s, numerics, "exact", mech=mech)
+        cfg_exact = replace(make_config(interval_s, numerics, "exact", mech=mech), band=True)
         gv.check_mechanics(mech, cfg_exact.step)
         gr.validate_grid(grid)
         cfg_proxy = _proxy_config(interval_s, numerics, proxy, mech, grid)
+        if objective.kind == "damage":
+            cfg_proxy = with_damage_proxy(cfg_proxy, objective.exponent)
         self.reference_settings = GovernorParams(*[float(v) for v in reference])
         self.proxy_runs = ProxyRuns(df, self.interval_s, proxy, cfg_proxy, self.space,
                                     (mech, grid, self.reference_settings))
         self.cost = CostCounter((df.size - 1) * cfg_exact.n_sub, self.proxy_runs.steps)
         self.exact_runs = ExactRuns(df, cfg_exact, mech, self.cost, progress, grid,
                                     self.reference_settings)
+        if objective.kind == "damage":
+            self.exact_runs.with_damage(objective.exponent, self.interval_s, numerics)
         self._surrogate = None
         self._ref_exact = None
         self._ref_proxy = None
@@ -285,12 +316,15 @@ class Problem:
         """The optimiser's jitted per-member functions (``surrogate_functions``), built once."""
         if self._surrogate is None:
             self._surrogate = surrogate_functions(self.space, self.constraints, self.mech,
-                                                  self.grid, self.amount_weight)
+                                                  self.grid, self.amount_weight,
+                                                  self.objective.index)
         return self._surrogate
 
     def wear(self, values, ref):
-        """Relative wear objective from proxy or exact values (arrays [..., 3])."""
-        w = values[..., 0] / ref[0]
+        """Relative wear objective from proxy values (arrays [..., 4]: distance, std,
+        movements, damage proxy; the objective's column)."""
+        i = self.objective.index
+        w = values[..., i] / ref[i]
         if self.amount_weight:
             w = w + self.amount_weight * values[..., 2] / max(ref[2], 1e-300)
         return w
@@ -298,7 +332,8 @@ class Problem:
     def relative(self, ex: dict) -> tuple:
         """(wear, std) of exact figures ``ex`` relative to the default's (``reference``)."""
         ref = self.reference()
-        w = ex["distance_pu"] / ref["distance_pu"]
+        k = self.objective.key
+        w = ex[k] / ref[k]
         if self.amount_weight:
             w += self.amount_weight * ex["movements"] / max(ref["movements"], 1e-300)
         return w, ex["freq_std_hz"] / ref["freq_std_hz"]

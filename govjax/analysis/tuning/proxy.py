@@ -56,13 +56,16 @@ def proxy_windows(n_samples: int, interval_s: float, days: Optional[float],
     return [(int(s), int(s) + per + 1) for s in starts]
 
 
-def _combine(r):
-    """Windows (leading axis) -> (distance, std, movements) of the union."""
+def _combine(r, cfg):
+    """Windows (leading axis) -> (distance, std, movements, damage proxy) of the union (the
+    damage proxy 0 when ``cfg`` does not accumulate it)."""
     mean_i = -r.freq_mean_offset_hz
     m = jnp.mean(mean_i)
     ex2 = jnp.mean(r.freq_std_hz ** 2 + mean_i ** 2)
     std = jnp.sqrt(jnp.maximum(ex2 - m * m, 0.0))
-    return jnp.stack([jnp.sum(r.distance_pu), std, jnp.sum(r.movements)])
+    dmg = (jnp.sum(r.damage_proxy) if getattr(cfg.indicators, "damage_exponent", 0.0)
+           else jnp.zeros_like(std))
+    return jnp.stack([jnp.sum(r.distance_pu), std, jnp.sum(r.movements), dmg])
 
 
 def _plant(plant) -> tuple:
@@ -76,7 +79,7 @@ def _proxy_one(theta, base, windows, temperature, cfg, names, chunk, plant):
     mech, grid, reference = _plant(plant)
     r = jax.vmap(lambda d: simulate_traced(p, d, cfg, temperature, chunk_intervals=chunk,
                                            mech=mech, grid=grid, reference=reference))(windows)
-    return _combine(r)
+    return _combine(r, cfg)
 
 
 @partial(jax.jit, static_argnames=("cfg", "names", "chunk", "with_jac", "plant"))
@@ -103,4 +106,4 @@ def exact_batch(p: GovernorParams, df, *, cfg, chunk, plant=(Mechanics(), GridPa
     r = jax.vmap(lambda q: simulate_traced(q, df, cfg, 0.0, chunk_intervals=chunk, mech=mech,
                                            grid=grid, reference=reference))(p)
     return jnp.stack([r.distance_pu, r.freq_std_hz, r.movements, r.freq_mean_offset_hz,
-                      r.raw_distance_pu], axis=-1)
+                      r.raw_distance_pu, r.freq_minutes_outside_band], axis=-1)

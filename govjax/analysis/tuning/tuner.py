@@ -16,7 +16,8 @@ from ...model import governor as gv
 from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
 from ...model.numerics import Numerics
-from .constraints import Constraints, check_constraints
+from .constraints import Constraints, check_constraints, minutes_outside_check
+from .objective import Objective
 from .optimiser import OptResult, Spec, optimise
 from .problem import Problem
 from .proxy import Proxy
@@ -37,6 +38,8 @@ def describe(problem: Problem, p: GovernorParams, ex: Optional[dict] = None,
         ex = problem.exact([p])[0]
     ref = problem.reference()
     cons = check_constraints(p, problem.constraints, problem.mech, problem.grid, simulated_fcr)
+    mo = minutes_outside_check(problem.constraints, ex)
+    cons.update(mo, feasible=cons["feasible"] and all(v["ok"] for v in mo.values()))
     d = dict(settings={k: float(getattr(p, k)) for k in SETTINGS})
     d.update(ex)
     d.update(distance_pct=100 * ex["distance_pu"] / ref["distance_pu"],
@@ -61,9 +64,9 @@ def _bound_rel(problem: Problem, max_freq_std, max_distance):
         if not v > 0:
             raise ValueError(f"--max-distance {v} must be > 0 pu (strokes)")
         eps_w = v / ref["distance_pu"]
-        if problem.amount_weight:
+        if problem.amount_weight or problem.objective.kind != "distance":
             raise ValueError("--max-distance bounds the distance; it cannot be combined with "
-                             "--amount-weight")
+                             "--amount-weight or another --objective")
     return eps_s, eps_w
 
 
@@ -92,7 +95,8 @@ def _judge_round(problem: Problem, res: OptResult, target: Spec, rnd: int, eps_s
         pstd = float(res.values[i][1] / pref[1])
         cons = check_constraints(p, problem.constraints, problem.mech, problem.grid,
                                  simulated_fcr=False)
-        ok_bound = (s_ <= eps_s * (1 + 1e-9)) and (w <= eps_w * (1 + 1e-9))
+        ok_bound = (s_ <= eps_s * (1 + 1e-9)) and (w <= eps_w * (1 + 1e-9)) and all(
+            v["ok"] for v in minutes_outside_check(problem.constraints, ex).values())
         rounds_log.append(dict(round=rnd + 1, start="given" if i == 0 else "box centre",
                                settings=p._asdict(), wear_rel=w, std_rel=s_,
                                proxy_wear_rel=pw, proxy_std_rel=pstd,
@@ -135,7 +139,10 @@ def _tuned_result(problem: Problem, ex: dict, described: dict, minimise_wear: bo
                 freq_std_hz=ex["freq_std_hz"], freq_mean_offset_hz=ex["freq_mean_offset_hz"],
                 response_time_s=described["response_time_s"], stable=described["stable"],
                 constraints=described["constraints"],
-                objective="distance_pu" if minimise_wear else "freq_std_hz",
+                objective=problem.objective.key if minimise_wear else "freq_std_hz",
+                wear_objective=problem.objective.as_dict(),
+                freq_minutes_outside_band=ex.get("freq_minutes_outside_band"),
+                **{k: v for k, v in ex.items() if k.startswith("damage_sum_")},
                 bound=dict(freq_std_hz=None if not np.isfinite(eps_s) else
                            eps_s * ref["freq_std_hz"],
                            distance_pu=None if not np.isfinite(eps_w) else
@@ -157,7 +164,8 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
          rounds: int = 3, amount_weight: float = 0.0, holdout=None, mech: Mechanics = Mechanics(),
          grid: GridParams = GridParams(), progress: bool = False,
          problem: Optional[Problem] = None, multistart: bool = True,
-         reference: GovernorParams = GovernorParams()) -> dict:
+         reference: GovernorParams = GovernorParams(), objective: Objective = Objective(),
+         max_minutes_outside: Optional[float] = None) -> dict:
     """The best setting under one constraint, re-evaluated exactly.
 
     Exactly one of ``max_freq_std`` [Hz] (minimise the GV distance subject to the closed-loop
@@ -166,7 +174,9 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
     the same data. ``holdout``: an array of df [pu] on which the tuned and the default settings are
     also evaluated exactly (never used for tuning). ``mech``, ``grid``, ``reference``: the
     plant's constants and its settings in service (the grid inverse's reference governor).
-    ``multistart``: optimise from the middle of
+    ``objective``: the wear minimised (distance, amount or a damage sum; ``objective.py``);
+    ``max_minutes_outside``: a bound on the closed loop's minutes outside 49.9-50.1 Hz [min],
+    checked on the exact results. ``multistart``: optimise from the middle of
     the box as well as from ``start`` (in one batch) and keep the better exact result.
 
     Returns a dict with ``settings`` (kp, ki, tf, dead_zone, floating_dead_zone, bp) and the exact
@@ -180,9 +190,10 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
     if problem is None:
         space = Space.make(params, bounds, base=start)
         problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
-                          constraints=Constraints(max_response_time=max_response_time, fcr=fcr),
+                          constraints=Constraints(max_response_time=max_response_time, fcr=fcr,
+                                                  max_minutes_outside=max_minutes_outside),
                           proxy=proxy, mech=mech, grid=grid, amount_weight=amount_weight,
-                          progress=progress, reference=reference)
+                          progress=progress, reference=reference, objective=objective)
     problem.space.check_start(start)
     gv.validate_settings(start, mech)
     eps_s, eps_w = _bound_rel(problem, max_freq_std, max_distance)
