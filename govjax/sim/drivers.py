@@ -279,23 +279,11 @@ def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: f
 
 
 
-class WearSimResult(NamedTuple):
-    """``SimResult``'s fields (same names, same order), then the rainflow counts."""
-
-    distance_pu: Any
-    movements: Any
-    raw_distance_pu: Any
-    freq_mean_offset_hz: Any
-    freq_std_hz: Any
-    measured_mean_offset_hz: Any
-    measured_std_hz: Any
-    duration_s: float
-    freq_minutes_outside_band: Any
-    measured_minutes_outside_band: Any
-    damage_proxy: Any
-    wear: dict
-    """{"gvo": block, "power": block}, each ``wear.wear_dict``: cycles, damage_sum,
-    range_histogram, threshold_pu, signal."""
+WearSimResult = NamedTuple("WearSimResult", [(k, Any) for k in SimResult._fields]
+                           + [("wear", dict)])
+WearSimResult.__doc__ = """``SimResult``'s fields (same names, same order), then ``wear``:
+{"gvo": block, "power": block}, each ``wear.wear_dict`` (cycles, damage_sum, range_histogram,
+threshold_pu, signal)."""
 
 
 def wear_spec(wear, numerics: Numerics):

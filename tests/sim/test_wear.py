@@ -108,12 +108,16 @@ def test_simulate_wear_half_travel_and_chunking():
     """m = 1 is half the raw GVO travel of the movement indicators (an independent sum in the
     scan); chunks of 60 s give the figures of one 300 s chunk; the other figures unchanged."""
     df = random_frequency(300, seed=2)
-    plain = govjax.simulate(df)
-    r = govjax.simulate(df, wear=True)
-    assert tuple(r)[:10] == tuple(plain)
+    plain = govjax.simulate(df, closed_loop=False)
+    r = govjax.simulate(df, closed_loop=False, wear=True)
+    for k in ("distance_pu", "movements", "raw_distance_pu", "measured_std_hz", "duration_s"):
+        assert getattr(r, k) == getattr(plain, k), k
+    assert np.isnan(r.damage_proxy)
+    assert r.measured_minutes_outside_band == plain.measured_minutes_outside_band
     g = r.wear["gvo"]
     assert 2 * g["damage_sum"]["1"] == pytest.approx(r.raw_distance_pu, rel=1e-12)
-    chunked = govjax.simulate(df, numerics=Numerics(chunk_intervals=60), wear=True).wear
+    chunked = govjax.simulate(df, numerics=Numerics(chunk_intervals=60), closed_loop=False,
+                              wear=True).wear
     for sig in ("gvo", "power"):
         assert chunked[sig]["cycles"] == r.wear[sig]["cycles"]
         for m, v in r.wear[sig]["damage_sum"].items():
