@@ -104,9 +104,30 @@ def test_wear_exponents_parse_and_reject():
             w.parse_exponents(bad)
 
 
+def check_power_against_the_turbine_on_the_gvo(df, r):
+    """The power block: the ``rainflow`` package's count of the unit's power computed from the
+    GVO at every integration step by the turbine model's discretisation (``HydroTurbine``'s
+    ``hold_lag``, K = 1, Tw 1.5 s; in Python floats), sampled at the output step 0.2 s; dt
+    0.01 s, linear input."""
+    from govjax.model.turbine import hold_coefficients, hold_lag
+    from govjax.sim.drivers import simulate_gvo
+
+    y = np.asarray(simulate_gvo(df, numerics=Numerics(output_step=0.01))).tolist()
+    a, b = (float(v) for v in hold_coefficients(1.5, 0.01))
+    q, y_prev, p = 0.0, 0.0, [0.0]
+    for v in y:
+        q = hold_lag(q, y_prev, v, a, b)
+        p.append(3.0 * q - 2.0 * v)
+        y_prev = v
+    c_ref, d_ref = reference_figures(np.concatenate([[0.0], np.asarray(p)[1::20]]))
+    assert r["cycles"] == c_ref
+    np.testing.assert_allclose([r["damage_sum"][m] for m in ("1", "3", "5")], d_ref, rtol=1e-9)
+
+
 def test_simulate_wear_half_travel_and_chunking():
     """m = 1 is half the raw GVO travel of the movement indicators (an independent sum in the
-    scan); chunks of 60 s give the figures of one 300 s chunk; the other figures unchanged."""
+    scan); chunks of 60 s give the figures of one 300 s chunk; the other figures unchanged;
+    the power block as ``check_power_against_the_turbine_on_the_gvo``."""
     df = random_frequency(300, seed=2)
     plain = govjax.simulate(df, closed_loop=False)
     r = govjax.simulate(df, closed_loop=False, wear=True)
@@ -123,7 +144,7 @@ def test_simulate_wear_half_travel_and_chunking():
         for m, v in r.wear[sig]["damage_sum"].items():
             assert chunked[sig]["damage_sum"][m] == pytest.approx(v, rel=1e-12)
     assert sum(g["range_histogram"]["counts"]) == pytest.approx(g["cycles"])
-    assert r.wear["power"]["cycles"] > 0
+    check_power_against_the_turbine_on_the_gvo(df, r.wear["power"])
 
 
 def _gvo_check(df, interp, p=GovernorParams(kp=2.0, ki=0.8333)):
@@ -173,3 +194,4 @@ def test_minutes_outside_the_band_equal_a_count_on_the_recorded_trace():
     assert sim > 1 and meas > 1
     assert r.freq_minutes_outside_band == pytest.approx(sim, abs=1e-12)
     assert r.measured_minutes_outside_band == pytest.approx(meas, abs=1e-12)
+
