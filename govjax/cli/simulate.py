@@ -54,6 +54,12 @@ def wear_from(args):
     return WearSpec(threshold=float(args.threshold), exponents=ms)
 
 
+def _with_segment_minutes(total, segments):
+    """The minutes outside the band of a segmented record: the segments' sum."""
+    keys = ("freq_minutes_outside_band", "measured_minutes_outside_band")
+    return total._replace(**{k: float(sum(seg[k] for seg in segments)) for k in keys})
+
+
 def _wear_text(wear: dict) -> str:
     lines = []
     for name, b in wear.items():
@@ -87,8 +93,10 @@ def run(args):
                                min_segment_s=args.min_segment, mode=args.mode,
                                temperature=args.temperature, progress=args.progress,
                                **simulation_kwargs(plant))
-        r = sr.total
+        r = _with_segment_minutes(sr.total, sr.segments)
         res = sr.as_dict()
+        res.update(freq_minutes_outside_band=r.freq_minutes_outside_band,
+                   measured_minutes_outside_band=r.measured_minutes_outside_band)
     else:
         r = simulator.simulate(df, p, interval_s=rec.interval_s, numerics=numerics,
                                mode=args.mode, temperature=args.temperature,

@@ -47,3 +47,25 @@ def test_simulate_wear_bad_exponents(capsys, csv_ten_minutes):
                  "--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "--wear-exponents" in err and "1,3,5" in err
+
+
+def test_segmented_record_sums_the_minutes_and_refuses_wear(capsys, tmp_path):
+    """A record split by a long gap: the measured minutes outside the band are the segments'
+    (a count on each part of the file), and --wear asks for one uninterrupted record."""
+    hz = np.round(50 * (1 + random_frequency(900, seed=8, std_hz=0.08)), 3)
+    t = pd.date_range("2020-01-01", periods=hz.size, freq="1s")
+    keep = np.r_[0:300, 600:900]                 # a 300 s gap
+    p = tmp_path / "gap.csv"
+    pd.DataFrame({"time_utc": t[keep].strftime("%Y-%m-%d %H:%M:%S"),
+                  "frequency_hz": hz[keep]}).to_csv(p, index=False)
+    assert main(["simulate", "--data", str(p), "--max-gap", "60", "--input-interp", "linear",
+                 "--json", "--no-progress"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["segments"]["simulated"] == 2
+    want = sum(np.sum(np.abs(part[:-1] - 50) > 0.1 + 1e-9) for part in (hz[0:300], hz[600:900]))
+    assert want > 30
+    assert d["measured_minutes_outside_band"] == pytest.approx(want / 60, abs=1e-12)
+    assert main(["simulate", "--data", str(p), "--max-gap", "60", "--wear",
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "--start/--end" in err
