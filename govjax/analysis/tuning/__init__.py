@@ -5,7 +5,8 @@ What is optimised
 Two objectives of one setting ``GovernorParams`` (paper Section 3):
 
 - wear: the GV movement distance [strokes = pu] of the governor driven by the measured
-  frequency (optionally plus a weight times the movement amount);
+  frequency (optionally plus a weight times the movement amount), or instead (``Objective``,
+  ``objective.py``) the movement amount or a rainflow damage sum of the GVO (docs/wear.md);
 - frequency quality: the standard deviation [Hz] of the closed-loop Nordic frequency driven by
   the grid-inverse load disturbance.
 
@@ -62,7 +63,9 @@ Modules, by concern: ``space`` (parameters, bounds, the parameterisation), ``con
 
 from ...model.linear import linear_stability, response_time, spectral_radii, step_matrices
 from .constraints import (MIN_DECAY_RATE, REQ1_SLACK, Constraints, check_constraints,
-                                 constraint_values, stability_constraint, static_activation_loss)
+                                 constraint_values, minutes_outside_check, stability_constraint,
+                                 static_activation_loss)
+from .objective import Objective, parse_objective
 from .optimiser import (BIG, Linearised, OptResult, Spec, add_restoration,
                                constrained_descent, optimise, per_member, project_to_box,
                                projected_descent, scale_by_member)
@@ -76,7 +79,8 @@ from .tuner import InfeasibleError, describe, evaluate_on, split_holdout, tune
 __all__ = [
     "linear_stability", "response_time", "spectral_radii", "step_matrices",
     "MIN_DECAY_RATE", "REQ1_SLACK", "Constraints", "check_constraints", "constraint_values",
-    "stability_constraint", "static_activation_loss",
+    "stability_constraint", "static_activation_loss", "minutes_outside_check",
+    "Objective", "parse_objective",
     "BIG", "Linearised", "OptResult", "Spec", "add_restoration", "constrained_descent",
     "optimise", "per_member", "project_to_box", "projected_descent", "scale_by_member",
     "EXACT_BATCH", "CostCounter", "ExactRuns", "Problem", "ProxyRuns", "surrogate_functions",
