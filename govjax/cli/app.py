@@ -31,7 +31,7 @@ import sys
 
 from . import (calibrate, data, fcr, gvo, pareto, plant, report, reproduce, simulate,
                spectrum, trace, tune)
-from .options import CLIError, common_options
+from .options import CLIError, cli_words, common_options
 
 # one module per command, in the order ``govjax --help`` lists them; each has register(sub, common)
 COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, pareto, plant,
@@ -47,15 +47,9 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-_PY_TO_CLI = (("max_gap_s=", "--max-gap "), ("allow_long_gaps=True", "--allow-long-gaps"),
-              ("start=/end=", "--start/--end"), ("unit=", "--unit "), ("column=", "--column "))
-
-
 def _cli_words(msg: str) -> str:
     """Error messages of the library name Python arguments; say the command-line flags."""
-    for a, b in _PY_TO_CLI:
-        msg = msg.replace(a, b)
-    return msg
+    return cli_words(msg)
 
 
 def main(argv=None) -> int:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from typing import Optional
 
@@ -200,6 +201,50 @@ def emit(args, result: dict, text: Optional[str] = None) -> None:
         print(json.dumps(jsonable(result), indent=2, allow_nan=False))
     else:
         print(text if text is not None else json.dumps(jsonable(result), indent=2))
+
+
+def _long_gaps_flag(value: str) -> str:
+    return {"interpolate": "--allow-long-gaps", "split": "the default (no --allow-long-gaps)"
+            }.get(value, "--max-gap")
+
+
+FREQUENCY_FLAGS = dict(
+    column="--column", time_column="--time-column", unit="--unit", tz="--tz",
+    max_gap_s="--max-gap", allow_long_gaps=lambda v: "--allow-long-gaps",
+    long_gaps=_long_gaps_flag, start="--start", end="--end", order="--order",
+    duplicates="--duplicates", format="--format", resample="--resample",
+    spike_band_hz="--spike-band", dayfirst=lambda v: "--dayfirst", date_format="--date-format")
+"""The command-line flag of each argument of :func:`govjax.data.readers.read_frequency` (a
+callable: the words for the argument's value)."""
+GVO_FLAGS = dict(
+    column="--gvo-column", time_column="--gvo-time-column", unit="--gvo-unit",
+    max_gap_s="--gvo-max-gap", start="--gvo-start", end="--gvo-end", stroke="--stroke",
+    allow_long_gaps=None, long_gaps=None, tz=None, order=None, duplicates=None, format=None,
+    resample=None, spike_band_hz=None, dayfirst=None, date_format=None)
+"""The same for :func:`govjax.data.gvo.read_gvo` in ``govjax gvo`` / ``calibrate`` (None: the
+command has no flag for it; the hint is dropped)."""
+_KWARG = re.compile(r"(?<![\w\-.])([a-z][a-z_]*)=('[^']*'|\"[^\"]*\"|[^\s,;:)(/'\"]+)?")
+
+
+def cli_words(msg: str, flags: dict = FREQUENCY_FLAGS) -> str:
+    """A data-layer message with each Python argument it names (``unit='hz'``, ``column=``)
+    said as the command's flag (``--unit hz``, ``--column``); an argument the command has no
+    flag for (``flags[name] is None``) is dropped with its parentheses."""
+    def sub(m):
+        name, val = m.group(1), m.group(2)
+        if name not in flags:
+            return m.group(0)
+        f = flags[name]
+        if f is None:
+            return "\0"
+        v = (val or "").strip("'\"")
+        if callable(f):
+            return f(v)
+        return f"{f} {v}" if v else f
+
+    out = _KWARG.sub(sub, msg)
+    out = re.sub(r"\s*\([^()]*\0[^()]*\)", "", out)
+    return out.replace("\0", "")
 
 
 def add_reader_options(g) -> None:

@@ -81,7 +81,7 @@ def _quantity(stroke: Optional[float]) -> Quantity:
             return v / stroke
         return v / 100.0 if unit == "percent" else v
 
-    hint = "unit='pu' or 'percent', or stroke= (--stroke) for other units"
+    hint = "unit='pu' or unit='percent', or stroke= (full stroke) for other units"
     return Quantity("GVO", "pu", _detect_gvo, convert, hint)
 
 

@@ -8,14 +8,25 @@ from .._json import jsonable
 from .records import F0, DataError, dominant_period_s, mean_std, pooled_resolution_s
 
 
+STD_READING = ("the samples as read, one every sampling_s, gaps interpolated; not comparable "
+               "with simulate's measured std, which is taken over the simulator's input "
+               "(interpolated between samples)")
+"""What ``std_hz_raw_samples`` is the std of (printed with it)."""
+
+
 def summary(rec) -> dict:
     """What ``govjax data inspect`` prints: the summary keys, then the report.
 
     ``span_s`` (first sample to the end of the last, gaps included), ``sampling_s`` (the
     file's sampling interval), ``effective_resolution_s`` (median time between value
     changes), ``gaps`` (each: start, length_s, action), ``mean_offset_hz`` (50 - mean),
-    ``std_hz``, ``minutes_outside_49_9_50_1`` (time outside 49.9..50.1 Hz), ``dominant_period_s``
-    (10..200 s band, longest segment), ``unit`` (as given or detected, with how)."""
+    ``std_hz`` (= ``std_hz_raw_samples``: the std of the samples as read, one every
+    ``sampling_s`` with gaps interpolated, not of the simulator's input, which is interpolated
+    between samples; ``std_hz_reading`` says so), ``minutes_outside_49_9_50_1`` (time outside
+    49.9..50.1 Hz), ``dominant_period_s`` (10..200 s band, longest segment; None for a constant
+    record), ``effective_resolution_s`` (None when the values never change), ``unit`` (as given
+    or detected, with how), ``date_format`` (how the dates were read, when the times have
+    dates)."""
     from .segments import segments_of
 
     segs = segments_of(rec)
@@ -23,14 +34,14 @@ def summary(rec) -> dict:
     iv = segs[0].interval_s
     outside = sum(int(np.count_nonzero((s.hz < 49.9) | (s.hz > 50.1))) for s in segs) * iv / 60
     longest = max(segs, key=lambda s: s.n)
+    mean, std = mean_std([s.hz for s in segs])
     try:
-        dom = dominant_period_s(longest)
+        dom = dominant_period_s(longest) if std > 0 else None
     except DataError:
         dom = None
     span = (segs[-1].end - segs[0].start).total_seconds() if segs[0].start is not None else \
         (sum(s.duration_s for s in segs) + sum(g["length_s"] for g in r.get("gaps", {}).get(
             "listed", []) if g.get("action") == "split"))
-    mean, std = mean_std([s.hz for s in segs])
     unit = r.get("unit", {})
     out = dict(
         source=getattr(rec, "source", ""),
@@ -49,12 +60,15 @@ def summary(rec) -> dict:
         segments=len(segs),
         mean_offset_hz=float(F0 - mean),
         std_hz=float(std),
+        std_hz_raw_samples=float(std),
+        std_hz_reading=STD_READING,
         minutes_outside_49_9_50_1=float(outside),
         dominant_period_s=dom,
         unit=unit.get("unit"),
         unit_how=unit.get("how"),
         unit_why=unit.get("why"),
         time_zone=r.get("time_zone") or r.get("time_format"),
+        date_format=r.get("date_format"),
         duplicates=r.get("duplicates"),
         backwards=r.get("backwards"),
         spikes=r.get("spikes"),
@@ -74,19 +88,27 @@ def summary_text(s: dict) -> str:
     L.append(f"  from {s['start'] or '0 s'} to {s['end'] or ''}: span {s['span_s']:.0f} s "
              f"({s['span_s'] / 86400:.2f} days), {s['samples']} samples in {s['segments']} "
              f"segment{'s' if s['segments'] != 1 else ''}")
-    L.append(f"  sampling {s['sampling_s']:g} s; values change every ~"
-             f"{s['effective_resolution_s']:g} s (effective resolution)")
+    eff = s["effective_resolution_s"]
+    L.append(f"  sampling {s['sampling_s']:g} s; " + (
+        f"values change every ~{eff:g} s (effective resolution)" if eff is not None else
+        "the values never change (a constant record)"))
     if s.get("resampled"):
         r = s["resampled"]
         L.append(f"  resampled {r['from_s']:g} s -> {r['to_s']:g} s ({r['method']})")
     why = ": " + s["unit_why"] if s.get("unit_why") else ""
     L.append(f"  unit: {s['unit']} ({s['unit_how']}{why})")
     L.append(f"  time zone: {s['time_zone']}")
+    if s.get("date_format"):
+        d = s["date_format"]
+        L.append(f"  dates read as {d['format']} ({d['how']})")
     for rh in s["report"].get("repeated_hours", []):
         L.append(f"  repeated hour (end of summer time) from {rh['start']} local: {rh['rule']}")
-    L.append(f"  50 - mean {s['mean_offset_hz']:+.3e} Hz, std {s['std_hz']:.4f} Hz, "
-             f"{s['minutes_outside_49_9_50_1']:.1f} min outside 49.9-50.1 Hz, dominant period "
-             + (f"{s['dominant_period_s']:.1f} s" if s["dominant_period_s"] else "-"))
+    dom = s["dominant_period_s"]
+    L.append(f"  50 - mean {s['mean_offset_hz']:+.3e} Hz, std of the raw samples "
+             f"{s['std_hz_raw_samples']:.4f} Hz, {s['minutes_outside_49_9_50_1']:.1f} min outside "
+             "49.9-50.1 Hz, dominant period "
+             + (f"{dom:.1f} s" if dom else "none (constant record)" if not s["std_hz"] else "-"))
+    L.append(f"  (std of the raw samples: {s['std_hz_reading']})")
     d = s.get("duplicates") or {}
     spikes = s.get("spikes") or {}
     L.append(f"  duplicates: {d.get('identical_dropped', 0)} identical dropped, "

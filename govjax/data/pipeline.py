@@ -25,6 +25,7 @@ chunks where they can be.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -208,6 +209,7 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         else ("parquet" if rows.members[0].kind == "parquet" else "csv")))
     rep["format"] = dict(layout=layout, how="given" if fmt != "auto" else "detected",
                          assumed=LAYOUT_TEXT[layout])
+    _layout_contradictions(rows, kind, lay0, fmt, tz)
     relative = False
     if kind == "naive":
         zone = tz or (FINGRID_TZ if fingrid else "UTC")
@@ -234,6 +236,40 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
     return layout, relative
 
 
+def _says_utc(name) -> bool:
+    """Whether a column name says its times are UTC (``time_utc``, ``UTC time``, ``t_gmt``)."""
+    return bool(re.search(r"(^|[^a-z])(utc|gmt)([^a-z]|$)", str(name).lower()))
+
+
+def _layout_contradictions(rows: _Rows, kind, lay0, fmt, tz) -> None:
+    """Refuse a layout or a time zone that the file's own names (or times) contradict: a
+    local zone for a column named UTC or for times with an offset or in epoch seconds, the
+    Fingrid layout (Finnish local time) for a file whose header is not Fingrid's."""
+    name = rows.members[0].name
+    local = tz is not None and tz.strip().upper() not in ("UTC", "Z", "ETC/UTC", "GMT")
+    if local and kind == "naive" and _says_utc(lay0.tname):
+        raise DataError(f"{name}: tz={tz!r} contradicts the time column {str(lay0.tname)!r}, "
+                        "whose name says its times are UTC: leave tz= out (they are read as "
+                        "UTC), or rename the column if its times really are local")
+    if local and kind == "utc":
+        raise DataError(f"{name}: tz={tz!r} contradicts the times of {str(lay0.tname)!r}, "
+                        "which carry their own UTC offset (they are converted with it): leave "
+                        "tz= out")
+    if local and kind == "numeric" and rows.ns.min() >= 10 ** 18:
+        raise DataError(f"{name}: tz={tz!r} contradicts the times of {str(lay0.tname)!r}, "
+                        "which are Unix epoch seconds (UTC by definition): leave tz= out")
+    if fmt == "fingrid" and lay0.header.replace(" ", "").replace('"', "").lower() != \
+            "time,value":
+        raise DataError(f"{name}: format='fingrid' contradicts the file: its header is "
+                        f"{lay0.header!r}, not Fingrid's 'Time,Value'; the Fingrid layout reads "
+                        "the times as Finnish local time (a 2-3 h shift for times in UTC): "
+                        "leave format= out (the layout is detected), or give tz= for the zone "
+                        "the times are in")
+    if fmt == "statnett" and local:
+        raise DataError(f"{name}: format='statnett' (times in UTC) contradicts tz={tz!r}: "
+                        "leave one of them out")
+
+
 def _order(rows: _Rows, kind, order, rep) -> None:
     """Times that jump back: refused with the line, or the rows sorted (stable)."""
     back = _diff_where(rows.ns, np.less)
@@ -247,7 +283,7 @@ def _order(rows: _Rows, kind, order, rep) -> None:
         raise DataError(f"{rows.file_prefix()}timestamps go backwards at {rows.line(i)} (the "
                         f"time jumps back by {(rows.ns[i - 1] - rows.ns[i]) / 1e9:g} s, to "
                         f"before {rows.line(i - 1)}){hint}: sort the rows by time "
-                        "(order='sort', --order sort) or fix the times")
+                        "(order='sort') or fix the times")
     first = rows.where(i)
     rows.take(np.argsort(rows.ns, kind="stable"))
     rep["backwards"] = dict(count=int(back.size), first=first,
@@ -288,7 +324,7 @@ def _duplicate_message(rows: _Rows, j: int, count: int, relative) -> str:
     return (f"{rows.where(j)}: the time {_fmt_ns(rows.ns[j], relative)} is duplicated with a "
             f"different value ({count} such row{'s' if count > 1 else ''}; the first "
             f"duplicated with different values at {pair}): keep one of them, or pass "
-            "duplicates='first', 'last' or 'mean' (--duplicates)")
+            "duplicates='first', duplicates='last' or duplicates='mean'")
 
 
 def _mean_of_equal_times(rows: _Rows, dup) -> np.ndarray:
@@ -329,9 +365,9 @@ def _edges(rows: _Rows, vname, q: Quantity, rep) -> None:
     """Rows without a value before the first value and after the last are dropped."""
     fin = np.isfinite(rows.vals)
     if not fin.any():
-        raise DataError(f"the {q.name} column {str(vname)!r} has no values"
-                        + (" in the chosen period" if "period" in rep else "")
-                        + ": check column= (--column)")
+        where = (" in the chosen period (start=/end=)" if "period" in rep else "")
+        raise DataError(f"the {q.name} column {str(vname)!r} has no values{where}: every cell is "
+                        "empty or NaN; choose the column that holds the values (column=)")
     i0, i1 = int(np.argmax(fin)), int(fin.size - np.argmax(fin[::-1]))
     if i0 or i1 < fin.size:
         rep["edge_rows_without_value_dropped"] = int(i0 + fin.size - i1)
@@ -396,8 +432,12 @@ def _unit(vals, unit, q: Quantity, vname, rep) -> str:
         rep["unit"] = dict(unit=u_det, how="detected", why=why)
         return u_det
     rep["unit"] = dict(unit=unit, how="given")
+    why_not = q.contradicts(unit, sub) if q.contradicts is not None else None
+    if why_not:
+        raise DataError(f"column {str(vname)!r}: unit={unit!r} is implausible for these values: "
+                        f"{why_not}")
     if u_det is not None and u_det != unit:
-        w = f"unit given as {unit!r}, but the values look like {u_det!r} ({why}): check --unit"
+        w = f"unit given as {unit!r}, but the values look like {u_det!r} ({why}): check unit="
         rep["unit"]["warning"] = w
         rep.setdefault("warnings", []).append(w)
     return unit
@@ -428,6 +468,9 @@ def _convert(rows: _Rows, k, unit, band, q: Quantity, vname, at: _Clock, rep) ->
     fin = np.isfinite(vals)
     hz = q.convert(vals, unit)
     lab = q.label
+    if band is not None and q.check is not None and np.count_nonzero(
+            fin & ((hz < band[0]) | (hz > band[1]))) > 0.5 * max(int(fin.sum()), 1):
+        q.check(unit, hz, vals, vname, rows.where)     # most values out: say why (the unit)
     spikes = {"count": 0, f"band_{lab.lower()}": None if band is None else list(band)}
     if band is not None:
         out = fin & ((hz < band[0]) | (hz > band[1]))
@@ -440,8 +483,8 @@ def _convert(rows: _Rows, k, unit, band, q: Quantity, vname, at: _Clock, rep) ->
                 raise DataError(
                     f"{n_out} values ({frac:.1%}) are outside the plausible band "
                     f"{band[0]:g}..{band[1]:g} {lab} (first at {rows.where(j)}: {hz[j]:.6g} {lab} "
-                    f"as unit={unit!r}; median {med:.6g} {lab}): the unit is wrong (pass unit=, "
-                    "--unit) or the file is broken; widen the band (--spike-band) if "
+                    f"as unit={unit!r}; median {med:.6g} {lab}): the unit is wrong (pass "
+                    f"{q.unit_hint}) or the file is broken; widen the band (spike_band_hz=) if "
                     "such values are real")
             idx = np.flatnonzero(out)
             spikes.update({"count": n_out, "listed": [
@@ -473,7 +516,7 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
             f"a gap of {gap_s[j]:g} s at {at.text(g0[j])} is longer than max_gap_s={max_gap_s:g} s"
             + (f" ({more} more such gaps, the longest {gap_s.max():g} s)" if more else "")
             + f": pass max_gap_s={math.ceil(gap_s.max()):g} (or more) to interpolate it, "
-              "long_gaps='interpolate' (allow_long_gaps=True, --allow-long-gaps) to interpolate "
+              "long_gaps='interpolate' to interpolate "
               "every gap, long_gaps='split' to simulate the parts separately, or start=/end= "
               "for a period without it")
     listed = [dict(start=at.text(s), length_s=float(L)) for s, L in zip(g0[:MAX_LISTED],
@@ -530,7 +573,7 @@ def _segments(grid, bounds, interval_s, resample, at: _Clock, rep) -> list:
         seg_recs.append((x, iv, t0))
     if not seg_recs:
         raise DataError("every segment is shorter than one resampled step: use resample=None "
-                        "(--resample none) or a longer record")
+                        "or a longer record")
     rep["samples"] = int(sum(x.size for x, _, _ in seg_recs))
     rep["start"] = None if seg_recs[0][2] is None else str(seg_recs[0][2])
     rep["segments"] = [dict(start=None if t is None else str(t), samples=int(x.size),

@@ -23,6 +23,9 @@ HZ_RANGE = (45.0, 55.0)
 deviation: within ±5 Hz, ±5000 mHz)."""
 MIN_MHZ_STD = 0.5
 """Smallest std [mHz] of values detected as a deviation in mHz (any real grid varies more)."""
+MIN_HZ_DEV_STD = MIN_MHZ_STD / 1000.0
+"""Smallest std [Hz] of values detected as a deviation in Hz: quieter values are a constant
+(e.g. a column of zeros, which would read as exactly 50 Hz) or another unit (kHz)."""
 
 
 @dataclass(frozen=True)
@@ -38,6 +41,9 @@ class Quantity:
     convert: Callable
     unit_hint: str
     check: Optional[Callable] = None
+    contradicts: Optional[Callable] = None
+    """``contradicts(unit, values) -> why or None``: a given unit that the values' range
+    rules out (the reader refuses it)."""
 
 
 def frequency_unit(unit) -> str:
@@ -55,7 +61,9 @@ def detect_unit(v: np.ndarray) -> tuple[Optional[str], str]:
     """(unit or None, why) from the finite values of a frequency column.
 
     Absolute Hz when the median is within 45..55; else a deviation, told apart by magnitude:
-    the 99th percentile of |v| below 1 is Hz (a grid's deviations stay within ±1 Hz), between 5
+    the 99th percentile of |v| below 1 is Hz (a grid's deviations stay within ±1 Hz) provided
+    they vary (std >= 0.5 mHz: a column of zeros is not a perfect 50 Hz, and a kHz column of
+    absolute frequency, ~0.05, is not a deviation), between 5
     and 1000 is mHz (a grid is never that quiet in Hz nor that disturbed in mHz) provided the
     values vary (std >= 0.5 mHz; a constant offset such as a 60 Hz grid's absolute frequency
     is not a deviation); in between, or beyond, the unit is ambiguous and None is returned.
@@ -64,10 +72,12 @@ def detect_unit(v: np.ndarray) -> tuple[Optional[str], str]:
     if HZ_RANGE[0] <= med <= HZ_RANGE[1]:
         return "hz", f"median {med:.6g} Hz is within {HZ_RANGE[0]:g}..{HZ_RANGE[1]:g}: absolute Hz"
     p99 = float(np.percentile(np.abs(v), 99))
+    sd = float(np.std(v))
+    if p99 <= 1.0 and sd < MIN_HZ_DEV_STD:
+        return None, _too_quiet(med, sd)
     if p99 <= 1.0:
         return "hz-deviation", (f"median {med:.3g} is not near 50 and 99 % of |values| are "
                                 f"<= {p99:.3g} (< 1): a deviation in Hz")
-    sd = float(np.std(v))
     if 5.0 <= p99 <= 1000.0 and sd >= MIN_MHZ_STD:
         return "mhz-deviation", (f"median {med:.3g} is not near 50 and 99 % of |values| are "
                                  f"<= {p99:.3g} (5..1000): a deviation in mHz")
@@ -76,7 +86,58 @@ def detect_unit(v: np.ndarray) -> tuple[Optional[str], str]:
                       f"vary by only {sd:.3g} (std < {MIN_MHZ_STD:g} mHz): too quiet for a "
                       "grid in mHz; is this absolute frequency of another grid (e.g. 60 Hz)?")
     return None, (f"median {med:.3g}, 99th percentile of |values| {p99:.3g}: neither absolute "
-                  "Hz (45..55), nor a deviation in Hz (< 1), nor in mHz (5..1000)")
+                  "Hz (45..55), nor a deviation in Hz (< 1), nor in mHz (5..1000)"
+                  + _other_unit(med))
+
+
+def _other_unit(med: float) -> str:
+    """'; they look like kHz (...)' when the median is 50 Hz in kHz or mHz, else ''."""
+    for scale, name in ((1000.0, "kHz"), (1e-3, "absolute mHz")):
+        if HZ_RANGE[0] <= med * scale <= HZ_RANGE[1]:
+            return (f"; the median {med:.6g} is {med * scale:.6g} Hz in {name}: the likely unit "
+                    f"is {name}; convert the column to Hz (multiply by {scale:g})")
+    return ""
+
+
+def _too_quiet(med: float, sd: float) -> str:
+    if med == 0 and sd == 0:
+        return ("every value is 0: read as a deviation that is exactly 50 Hz throughout, which "
+                "no grid holds; a column of zeros is an empty or broken export (if it really "
+                "is a deviation, pass unit='hz-deviation')")
+    return (f"median {med:.3g} would be a deviation in Hz, but the values vary by only "
+            f"{sd:.3g} (std < {MIN_HZ_DEV_STD:g} Hz): too quiet for a grid"
+            + (_other_unit(med) or "; if it really is a deviation in Hz, pass "
+               "unit='hz-deviation'"))
+
+
+def unit_contradiction(unit: str, v: np.ndarray) -> Optional[str]:
+    """Why the finite values ``v`` rule out the given frequency ``unit`` (None when they
+    do not): absolute Hz (median 45..55) given as a deviation; a deviation in Hz or kHz
+    values (too quiet to be mHz) given as mHz; mHz values (beyond +-5) given as Hz."""
+    if v.size == 0 or unit == "hz":
+        return None
+    med = float(np.median(v))
+    sd = float(np.std(v))
+    p99 = float(np.percentile(np.abs(v), 99))
+    absolute = HZ_RANGE[0] <= med <= HZ_RANGE[1]
+    if unit == "hz-deviation":
+        if absolute:
+            return (f"the median {med:.6g} is absolute frequency in Hz, not a deviation "
+                    "(which stays within +-5 Hz): pass unit='hz'")
+        if p99 > HZ_RANGE[1] - F0:
+            return (f"99 % of |values| are up to {p99:.3g}, beyond the +-5 Hz a deviation in Hz "
+                    "stays within: they look like mHz; pass unit='mhz-deviation'")
+        if 0 < sd < MIN_HZ_DEV_STD and _other_unit(med):
+            return _too_quiet(med, sd)
+        return None
+    if absolute and sd < MIN_MHZ_STD:
+        return (f"the median {med:.6g} with a std of {sd:.3g} is absolute frequency in Hz (a "
+                f"deviation in mHz varies by more than {MIN_MHZ_STD:g} mHz): pass unit='hz'")
+    if 0 < sd < MIN_MHZ_STD:
+        return (f"the values vary by only {sd:.3g} (std < {MIN_MHZ_STD:g}), too little for mHz "
+                f"(median {med:.3g}): they look like a deviation in Hz; pass "
+                "unit='hz-deviation'" + _other_unit(med))
+    return None
 
 
 def to_hz(v: np.ndarray, unit: str) -> np.ndarray:
@@ -99,9 +160,16 @@ def check_plausible(unit: str, hz: np.ndarray, raw: np.ndarray, name, where) -> 
     first = f"{where(i)}: {raw[i]:g}"
     if unit == "hz":
         med = float(np.nanmedian(raw))
-        hint = ("the values look like a deviation: pass unit='hz-deviation' or "
-                "'mhz-deviation'" if abs(med) < 45 else
-                "remove or blank those lines (blank cells are interpolated as gaps)")
+        other = _other_unit(med)
+        if med == 0 and not np.any(raw[np.isfinite(raw)]):
+            hint = ("every value is 0, which is not a frequency in Hz: if the column is a "
+                    "deviation pass unit='hz-deviation'")
+        elif other:
+            hint = other.lstrip("; ")
+        elif abs(med) < 45:
+            hint = "the values look like a deviation: pass unit='hz-deviation' or 'mhz-deviation'"
+        else:
+            hint = "remove or blank those lines (blank cells are interpolated as gaps)"
         raise DataError(f"column {str(name)!r}: {int(bad.sum())} values are not absolute "
                         f"frequency within {HZ_RANGE[0]:g}..{HZ_RANGE[1]:g} Hz (first at "
                         f"{first}; median {med:g}): {hint}")
@@ -112,4 +180,5 @@ def check_plausible(unit: str, hz: np.ndarray, raw: np.ndarray, name, where) -> 
 
 
 FREQUENCY = Quantity("frequency", "Hz", detect_unit, to_hz,
-                     "unit='hz', 'hz-deviation' or 'mhz-deviation' (--unit)", check_plausible)
+                     "unit='hz', unit='hz-deviation' or unit='mhz-deviation'", check_plausible,
+                     unit_contradiction)
