@@ -243,6 +243,7 @@ def cli_words(msg: str, flags: dict = FREQUENCY_FLAGS) -> str:
         return f"{f} {v}" if v else f
 
     out = _KWARG.sub(sub, msg)
+    out = re.sub(r"(--[\w-]+) \(\1\)", r"\1", out)       # "--x (--x)": said once
     out = re.sub(r"\s*\([^()]*\0[^()]*\)", "", out)
     return out.replace("\0", "")
 
@@ -254,6 +255,13 @@ def add_reader_options(g) -> None:
     g.add_argument("--time-column", help="time column to use (default: detected)")
     g.add_argument("--tz", help="time zone of times without an offset (default: UTC; Finnish "
                                 "local time for the Fingrid layout)")
+    g.add_argument("--dayfirst", action="store_true", default=False,
+                   help="dates with day and month before the year are day first (02/01/2015 = "
+                        "2 January); without it the data must decide (a day above 12), else "
+                        "they are refused")
+    g.add_argument("--date-format", metavar="FMT",
+                   help="format of every time, as for strftime (e.g. '%%m/%%d/%%Y %%H:%%M:%%S' "
+                        "for month first; default: ISO 8601, or detected and reported)")
     g.add_argument("--duplicates", choices=list(DUPLICATE_RULES), default="refuse",
                    help="rule for a time given twice with different values (default refuse)")
     g.add_argument("--order", choices=list(ORDER_RULES), default="refuse",
@@ -282,7 +290,8 @@ def read_options(args) -> dict:
                 duplicates=getattr(args, "duplicates", "refuse"),
                 order=getattr(args, "order", "refuse"),
                 spike_band_hz=tuple(getattr(args, "spike_band", SPIKE_BAND_HZ)),
-                resample=res)
+                resample=res, dayfirst=bool(getattr(args, "dayfirst", False)),
+                date_format=getattr(args, "date_format", None))
 
 
 def common_options(p: argparse.ArgumentParser) -> None:

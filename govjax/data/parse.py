@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from .columns import column_values, looks_like_data, pick_columns
+from .dates import ISO, DateReading, read_dates, resolve
 from .records import DataError
 from .sources import Member, need, open_binary
 
@@ -203,41 +204,52 @@ class _Part:
     kind: str          # naive | utc | numeric | time-of-day
     blank: int = 0
     decimal_comma: bool = False
+    alt: Optional[np.ndarray] = None   # day-first times while the day/month order is open
 
 
-def _block_times(s: pd.Series, name, lines, where: str) -> tuple[np.ndarray, str]:
+def _block_times(s: pd.Series, name, lines, where: str, dr: DateReading
+                 ) -> tuple[np.ndarray, str, Optional[np.ndarray]]:
     empty = s.isna().to_numpy()
     if empty.any():
         i = int(np.flatnonzero(empty)[0])
         raise DataError(f"{where}: the time column {str(name)!r} is empty at line {lines[i]}: "
                         "every row needs a time; delete those rows or fill their times")
     if pd.api.types.is_datetime64_any_dtype(s):
-        if getattr(s.dt, "tz", None) is None:
-            return s.to_numpy("datetime64[ns]").view(np.int64), "naive"
-        return s.dt.tz_convert("UTC").dt.tz_convert(None).to_numpy("datetime64[ns]").view(
-            np.int64), "utc"
+        return (*_ns(s), None)
     if pd.api.types.is_numeric_dtype(s):
-        return np.rint(s.to_numpy(np.float64) * 1e9).astype(np.int64), "numeric"
+        return np.rint(s.to_numpy(np.float64) * 1e9).astype(np.int64), "numeric", None
     st = s.astype(str).str.strip()
-    num = pd.to_numeric(st, errors="coerce")
-    if num.notna().all():
-        return np.rint(num.to_numpy(np.float64) * 1e9).astype(np.int64), "numeric"
+    num = pd.to_numeric(st, errors="coerce") if _is_number(st.iloc[0]) else None
+    if num is not None and num.notna().all():
+        return np.rint(num.to_numpy(np.float64) * 1e9).astype(np.int64), "numeric", None
     if _TIME_OF_DAY.match(st.iloc[0]):
         td = pd.to_timedelta(st.where(st.str.count(":") >= 2, st + ":00"), errors="coerce")
         if td.isna().any():
             i = int(np.flatnonzero(td.isna().to_numpy())[0])
             raise DataError(f"{where}: the time column {str(name)!r} holds times of day, but "
                             f"line {lines[i]} ({st.iloc[i]!r}) is not one: fix that line")
-        return td.to_numpy("timedelta64[ns]").view(np.int64), "time-of-day"
-    ts = parse_timestamps(st)
-    if ts.isna().any():
-        i = int(np.flatnonzero(ts.isna().to_numpy())[0])
-        raise DataError(f"{where}: the time column {str(name)!r} has a value that is not a "
-                        f"timestamp at line {lines[i]} ({st.iloc[i]!r}): fix it (e.g. "
-                        "'2015-01-01 00:00:00.1'), or pass time_column= for another column")
-    if not pd.api.types.is_datetime64_any_dtype(ts):
+        return td.to_numpy("timedelta64[ns]").view(np.int64), "time-of-day", None
+    try:
+        ts, alt = read_dates(st, name, lines, where, dr)
+    except (ValueError, TypeError) as e:
+        if isinstance(e, DataError):
+            raise
         raise DataError(f"{where}: the time column {str(name)!r} mixes time zones or formats "
-                        f"(first value {st.iloc[0]!r}): give every time in one form")
+                        f"(first value {st.iloc[0]!r}): give every time in one form") from None
+    ns, kind = _ns(ts)
+    return ns, kind, None if alt is None else _ns(alt)[0]
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _ns(ts: pd.Series) -> tuple[np.ndarray, str]:
+    """Times [ns] (UTC when they carry an offset) and their form (naive or utc)."""
     if getattr(ts.dt, "tz", None) is None:
         return ts.to_numpy("datetime64[ns]").view(np.int64), "naive"
     return ts.dt.tz_convert("UTC").dt.tz_convert(None).to_numpy("datetime64[ns]").view(
@@ -258,7 +270,7 @@ def _parser_error(e, name, line0: int, ncols: int, sep: str) -> DataError:
                      f"columns separated by {sep!r}; fix or delete the line it names")
 
 
-def _slow_block(block: bytes, lay: _Layout, line0: int, where: str) -> _Part:
+def _slow_block(block: bytes, lay: _Layout, line0: int, where: str, dr: DateReading) -> _Part:
     usecols = sorted({lay.ti, lay.vi})
     try:
         tab = pd.read_csv(io.BytesIO(block), sep=lay.sep, header=None, names=lay.names,
@@ -275,9 +287,10 @@ def _slow_block(block: bytes, lay: _Layout, line0: int, where: str) -> _Part:
         tab, lines = tab.loc[~blank], lines[~blank]
     if len(tab) == 0:
         return _Part(np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int32), "", nb)
-    ns, kind = _block_times(tab[lay.tname], lay.tname, lines, where)
+    ns, kind, alt = _block_times(tab[lay.tname], lay.tname, lines, where, dr)
     vals, fnotes = column_values(tab[lay.vname], lay.vname, lines)
-    return _Part(ns, vals, lines.astype(np.int32), kind, nb, bool(fnotes.get("decimal_comma")))
+    return _Part(ns, vals, lines.astype(np.int32), kind, nb, bool(fnotes.get("decimal_comma")),
+                 alt)
 
 
 def _fast_block(block: bytes, lay: _Layout, fl, line0: int) -> Optional[_Part]:
@@ -304,8 +317,9 @@ class Rows:
     """The parsed rows of all members, in arrays grown in place (``ndarray.resize``:
     realloc, so a large array grows without a second copy) and trimmed at the end."""
 
-    def __init__(self, n_members: int, cap: int = 1 << 20):
+    def __init__(self, n_members: int, cap: int = 1 << 20, dates: Optional[DateReading] = None):
         self.n = 0
+        self.dates = dates if dates is not None else DateReading()
         self.ns = np.empty(cap, np.int64)
         self.vals = np.empty(cap, np.float64)
         self.lines = np.empty(cap, np.int32)
@@ -323,6 +337,8 @@ class Rows:
             cap = max(self.n + k, int(self.ns.size * 1.5))
             for a in (self.ns, self.vals, self.lines, self.mem):
                 a.resize(cap, refcheck=False)
+        if p.alt is not None:
+            self.dates.pending.append((self.n, p.alt, ""))
         sl = slice(self.n, self.n + k)
         self.ns[sl], self.vals[sl], self.lines[sl], self.mem[sl] = p.ns, p.vals, p.lines, mi
         self.n += k
@@ -336,7 +352,7 @@ class Rows:
         return out
 
 
-def _read_text(m: Member, column, time_column, add) -> tuple[_Layout, dict]:
+def _read_text(m: Member, column, time_column, add, dr: DateReading) -> tuple[_Layout, dict]:
     fh = open_binary(m)
     try:
         lay, rest = _header_and_layout(m, fh, column, time_column)
@@ -350,9 +366,11 @@ def _read_text(m: Member, column, time_column, add) -> tuple[_Layout, dict]:
                 fl = _fast_layout(block[:block.find(b"\n")].rstrip(b"\r"), lay) or False
             part = _fast_block(block, lay, fl, line0) if fl else None
             if part is None:
-                part = _slow_block(block, lay, line0, m.name)
+                part = _slow_block(block, lay, line0, m.name, dr)
                 notes["slow_blocks"] += 1
             else:
+                dr.family(ISO, block[:40].decode("utf-8", "replace"), f"{m.name}, line {line0}",
+                          "ISO 8601 (year first)")
                 notes["fast_blocks"] += 1
             add(part)
             line0 += block.count(b"\n")
@@ -364,7 +382,7 @@ def _read_text(m: Member, column, time_column, add) -> tuple[_Layout, dict]:
     return lay, notes
 
 
-def _read_parquet(m: Member, column, time_column, add) -> tuple[_Layout, dict]:
+def _read_parquet(m: Member, column, time_column, add, dr) -> tuple[_Layout, dict]:
     need("pyarrow", "parquet", f"the Parquet file {m.name}")
     import pyarrow.parquet as pq
 
@@ -375,12 +393,12 @@ def _read_parquet(m: Member, column, time_column, add) -> tuple[_Layout, dict]:
         fh.close()
         raise DataError(f"{m.name} is not a readable Parquet file ({e})") from None
     try:
-        return _parquet_rows(m, pf, column, time_column, add)
+        return _parquet_rows(m, pf, column, time_column, add, dr)
     finally:
         fh.close()
 
 
-def _parquet_rows(m, pf, column, time_column, add):
+def _parquet_rows(m, pf, column, time_column, add, dr):
     names = list(pf.schema_arrow.names)
     first = next(pf.iter_batches(batch_size=200), None)
     if first is None or first.num_rows == 0:
@@ -393,9 +411,9 @@ def _parquet_rows(m, pf, column, time_column, add):
     for batch in pf.iter_batches(batch_size=1 << 21, columns=[tcol, fcol]):
         b = batch.to_pandas()
         lines = np.arange(row0, row0 + len(b), dtype=np.int64)
-        ns, kind = _block_times(b[tcol], tcol, lines, m.name)
+        ns, kind, alt = _block_times(b[tcol], tcol, lines, m.name, dr)
         vals, _ = column_values(b[fcol], fcol, lines)
-        add(_Part(ns, vals, lines.astype(np.int32), kind))
+        add(_Part(ns, vals, lines.astype(np.int32), kind, alt=alt))
         row0 += len(b)
     return lay, dict(rows="Parquet rows (line = row number from 1)")
 
@@ -416,26 +434,15 @@ def column_names(m: Member) -> list:
     return list(names)
 
 
-def parse_timestamps(st: pd.Series) -> pd.Series:
-    """Timestamps from text: ISO 8601 first (fast), then pandas' mixed formats where that
-    leaves fewer failures. Failures are NaT (the callers name the line)."""
-    ts = pd.to_datetime(st, errors="coerce", format="ISO8601")
-    if ts.isna().any():
-        alt = pd.to_datetime(st, errors="coerce", format="mixed")
-        if alt.isna().sum() < ts.isna().sum():
-            ts = alt
-    return ts
-
-
 def _read_member(m: Member, mi: int, sink: "Rows", fmt, column, time_column) -> dict:
     info = dict(blank=0, decimal_comma=False, kinds=set(), first_row=sink.n)
     add = lambda p: sink.add(p, mi, info)  # noqa: E731
     if m.kind == "parquet" or fmt == "parquet":
         if m.kind != "parquet":
             raise DataError(f"format='parquet' but {m.name} is not a .parquet file")
-        lay, notes = _read_parquet(m, column, time_column, add)
+        lay, notes = _read_parquet(m, column, time_column, add, sink.dates)
     else:
-        lay, notes = _read_text(m, column, time_column, add)
+        lay, notes = _read_text(m, column, time_column, add, sink.dates)
     kinds = info.pop("kinds")
     if len(kinds) > 1:
         raise DataError(f"{m.name}: the time column changes form inside the file "
@@ -444,9 +451,12 @@ def _read_member(m: Member, mi: int, sink: "Rows", fmt, column, time_column) -> 
     return dict(info, layout=lay, notes=notes, kind=kinds.pop() if kinds else "")
 
 
-def read_all(members, fmt: str, column, time_column) -> tuple[list, "Rows"]:
+def read_all(members, fmt: str, column, time_column, dates: Optional[DateReading] = None
+             ) -> tuple[list, "Rows"]:
     """Every member parsed: (per member: its layout, notes, form of its times, rows), the
-    rows of all of them."""
-    sink = Rows(len(members))
+    rows of all of them; ``dates``: the date format or order asked for, and (on return) the
+    one used."""
+    sink = Rows(len(members), dates=dates)
     raw = [_read_member(m, i, sink, fmt, column, time_column) for i, m in enumerate(members)]
+    resolve(sink.dates, sink.ns[:sink.n])
     return raw, sink

@@ -516,7 +516,7 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
             f"a gap of {gap_s[j]:g} s at {at.text(g0[j])} is longer than max_gap_s={max_gap_s:g} s"
             + (f" ({more} more such gaps, the longest {gap_s.max():g} s)" if more else "")
             + f": pass max_gap_s={math.ceil(gap_s.max()):g} (or more) to interpolate it, "
-              "long_gaps='interpolate' to interpolate "
+              "allow_long_gaps=True (long_gaps='interpolate') to interpolate "
               "every gap, long_gaps='split' to simulate the parts separately, or start=/end= "
               "for a period without it")
     listed = [dict(start=at.text(s), length_s=float(L)) for s, L in zip(g0[:MAX_LISTED],

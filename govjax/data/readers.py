@@ -59,6 +59,7 @@ from .._json import jsonable
 from .parse import column_names, read_all
 from .pipeline import MAX_LISTED, Rules, assemble
 from .records import F0, DataError, FrequencyRecord, mean_std
+from .dates import DateReading
 from .sources import resolve_source
 from .units import FREQUENCY, Quantity, frequency_unit
 
@@ -72,7 +73,8 @@ def read_frequency(source, *, format: str = "auto", column: Optional[str] = None
                    tz: Optional[str] = None, max_gap_s: float = 300.0,
                    long_gaps: str = "split", duplicates: str = "refuse", order: str = "refuse",
                    spike_band_hz: Optional[Sequence[float]] = SPIKE_BAND_HZ,
-                   resample="auto", start=None, end=None):
+                   resample="auto", start=None, end=None, dayfirst: bool = False,
+                   date_format: Optional[str] = None):
     """Read a frequency record (see the module docstring for sources, layouts and cleaning).
 
     Returns a :class:`govjax.data.FrequencyRecord` (no long gap), or a
@@ -81,12 +83,17 @@ def read_frequency(source, *, format: str = "auto", column: Optional[str] = None
     UTC, or seconds from the first time) before gaps are examined. ``resample``: ``'auto'``
     (to 1 s when sampled faster), ``None`` / ``'none'`` (as sampled), or a step in seconds.
     ``spike_band_hz=None``: no spikes are taken out; a value outside 45..55 Hz is refused.
+    Dates with day and month before the year (``02/01/2015``) are read day first or month
+    first where the data decide it (a day above 12 anywhere); a record that never decides
+    it is refused unless ``dayfirst=True`` or ``date_format=`` (a strftime format, e.g.
+    ``'%m/%d/%Y %H:%M:%S'``) says. The report's ``date_format`` says what was used.
     """
     seg_recs, rep, src = read_series(source, FREQUENCY, band=_band(spike_band_hz), format=format,
                                      column=column, time_column=time_column,
                                      unit=frequency_unit(unit), tz=tz, max_gap_s=max_gap_s,
                                      long_gaps=long_gaps, duplicates=duplicates, order=order,
-                                     resample=resample, start=start, end=end)
+                                     resample=resample, start=start, end=end,
+                                     dayfirst=dayfirst, date_format=date_format)
     mean, std = mean_std([x for x, _, _ in seg_recs])
     rep["mean_offset_hz"] = float(F0 - mean)
     rep["std_hz"] = std
@@ -128,7 +135,8 @@ def read_series(source, quantity: Quantity, *, band=None, format: str = "auto",
                 column: Optional[str] = None, time_column: Optional[str] = None,
                 unit: str = "auto", tz: Optional[str] = None, max_gap_s: float = 300.0,
                 long_gaps: str = "split", duplicates: str = "refuse", order: str = "refuse",
-                resample=None, start=None, end=None):
+                resample=None, start=None, end=None, dayfirst: bool = False,
+                date_format: Optional[str] = None):
     """The reader for any measured quantity (frequency, a guide-vane opening): returns
     (segments as [(values, interval_s, start)], report, source text). ``unit`` is passed
     to ``quantity.detect`` / ``quantity.convert``; ``band`` (low, high) in the converted
@@ -142,7 +150,10 @@ def read_series(source, quantity: Quantity, *, band=None, format: str = "auto",
         rep.update(src_notes)
         rep["files"] = [m.name for m in members[:MAX_LISTED]]
         rep["file_count"] = len(members)
-        raw = read_all(members, rules.fmt, column, time_column)
+        dates = DateReading(given=_date_format(date_format), dayfirst=bool(dayfirst))
+        raw = read_all(members, rules.fmt, column, time_column, dates)
+    if dates.report() is not None:
+        rep["date_format"] = dates.report()
     return assemble(raw, members, rep, rules, source, quantity)
 
 
@@ -151,6 +162,16 @@ def header_names(source) -> list:
     with contextlib.ExitStack() as stack:
         members, _ = resolve_source(source, stack)
         return column_names(members[0])
+
+
+def _date_format(fmt: Optional[str]) -> Optional[str]:
+    """A strftime format with a date (and time) in it; DataError otherwise."""
+    if fmt is None:
+        return None
+    if "%" not in str(fmt):
+        raise DataError(f"date_format={fmt!r} is not a strftime format: give one such as "
+                        "'%d/%m/%Y %H:%M:%S' (day first) or '%m/%d/%Y %H:%M:%S' (month first)")
+    return str(fmt)
 
 
 def _band(b):
