@@ -11,7 +11,8 @@ from ..model.plant import plant_dict
 from ..report.figures import plot_compare, plot_sweep
 from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
                       load_record, numerics_from, settings_from)
-from .options import add_gvo_options, add_plant_options, plant_from
+from .options import (GVO_FLAGS, CLIError, add_gvo_options, add_plant_options, cli_words,
+                      plant_from)
 
 
 def _thresholds(text: Optional[str]):
@@ -26,14 +27,22 @@ def _thresholds(text: Optional[str]):
 
 def run(args):
 
-    g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
-                 unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
-                 start=args.gvo_start, end=args.gvo_end)
+    try:
+        g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
+                     unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
+                     start=args.gvo_start, end=args.gvo_end)
+    except DataError as e:       # the GVO file's flags, not the frequency's
+        raise CLIError(cli_words(str(e), GVO_FLAGS)) from None
     res = gvo_summary(g, _thresholds(args.thresholds))
+    cols, unit = g.report.get("columns", {}), g.report.get("unit", {})
     files = []
     if args.plot:
         files.append(plot_sweep(res, args.plot))
-    text = (f"{res['source']}: {res['samples']} samples every {res['sampling_s']:g} s "
+    text = (f"{res['source']}: column {cols.get('frequency')!r} read as the opening in "
+            f"{unit.get('unit')} ({unit.get('how')}{': ' + unit['why'] if unit.get('why') else ''})"
+            f", times from {cols.get('time')!r}\n"
+            + "".join(f"warning: {cli_words(w, GVO_FLAGS)}\n" for w in g.report.get("warnings", []))
+            + f"{res['samples']} samples every {res['sampling_s']:g} s "
             f"({res['duration_s'] / 3600:.2f} h, {res['segments']} segment(s)); opening "
             f"{res['mean_opening_pu'] * 100:.2f} % +- {res['std_opening_pu'] * 100:.3f} %\n"
             f"at threshold {PAPER_THRESHOLD:g} pu: {res['at_paper_threshold']['amount']} "

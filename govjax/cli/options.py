@@ -242,8 +242,12 @@ def cli_words(msg: str, flags: dict = FREQUENCY_FLAGS) -> str:
             return f(v)
         return f"{f} {v}" if v else f
 
+    if None in flags.values():        # another reader's flags in the library's text: not ours
+        msg = re.sub(r"\s*\(--[^()]*\)", "", msg)
     out = _KWARG.sub(sub, msg)
-    out = re.sub(r"(--[\w-]+) \(\1\)", r"\1", out)       # "--x (--x)": said once
+    out = re.sub(r"\(([^()]*--[^()]*)\)", lambda m: "(" + ", ".join(dict.fromkeys(
+        p.strip() for p in m.group(1).split(","))) + ")", out)      # "(--x, --x)": once
+    out = re.sub(r"(--[\w-]+(?: [\w./+-]+)?) \(\1\)", r"\1", out)   # "--x v (--x v)": once
     out = re.sub(r"\s*\([^()]*\0[^()]*\)", "", out)
     return out.replace("\0", "")
 

@@ -85,6 +85,31 @@ def _quantity(stroke: Optional[float]) -> Quantity:
     return Quantity("GVO", "pu", _detect_gvo, convert, hint)
 
 
+def _says_frequency(name) -> bool:
+    n = str(name).strip().lower().replace(" ", "_").replace("-", "_")
+    return "freq" in n or n in ("hz", "f_hz", "f", "df", "df_hz", "df_mhz", "deviation_hz",
+                                "deviation_mhz", "mhz")
+
+
+def _not_frequency(segs, rep: dict, column, src: str) -> None:
+    """Refuse a GVO read from a column whose name says frequency (unless it was chosen by
+    name), and warn when an opening in percent lies where a frequency in Hz would."""
+    name = rep.get("columns", {}).get("frequency")
+    if column is None and _says_frequency(name):
+        f = (rep.get("files") or [src])[0]
+        raise DataError(f"{f}: the column {name!r} is a grid frequency by its name, not a "
+                        "guide-vane opening: give the file of the opening here (the frequency "
+                        "is given as the frequency data), or pass column= if that column "
+                        "really is an opening")
+    v = np.concatenate([x for x, _, _ in segs])
+    if rep.get("unit", {}).get("unit") == "percent" and 49.0 <= float(np.median(v)) * 100 <= 51.0:
+        w = (f"the column {name!r} was read as an opening in percent of stroke (median "
+             f"{float(np.median(v)) * 100:.3f} %); values so near 50 that vary so little (std "
+             f"{float(np.std(v)) * 100:.3g} %) also look like a grid frequency in Hz: check "
+             "that this is the guide-vane opening file")
+        rep.setdefault("warnings", []).append(w)
+
+
 def read_gvo(source, *, column: Optional[str] = None, time_column: Optional[str] = None,
              unit: str = "auto", stroke: Optional[float] = None, max_gap_s: float = 10.0,
              long_gaps: str = "split", band=GVO_BAND_PU, start=None, end=None,
@@ -115,6 +140,7 @@ def read_gvo(source, *, column: Optional[str] = None, time_column: Optional[str]
                                  long_gaps=long_gaps, start=start, end=end, **kw)
     if stroke is not None:
         rep["unit"] = dict(unit=f"values / {stroke:g} (full stroke)", how="given")
+    _not_frequency(segs, rep, column, src)
     rep = jsonable(rep)
     src = src.replace("measured (", "measured GVO (", 1)
     parts = tuple(GVORecord(x, iv, t, src, rep) for x, iv, t in segs)

@@ -93,8 +93,12 @@ def _header_and_layout(m: Member, fh, column, time_column, names_only: bool = Fa
         nl = head.find(b"\n", pos)
     first_line = (head[pos:] if nl < 0 else head[pos:nl]).decode("utf-8", "replace")
     first_line = first_line.lstrip("\ufeff")
-    counts = {s: first_line.count(s) for s in (",", ";", "\t")}
+    counts = {s: first_line.count(s) for s in (",", ";", "\t", "|")}
     sep = max(counts, key=counts.get)
+    if not counts[sep] and len(first_line.split()) > 1:
+        raise DataError(f"{m.name}: the first line {first_line.strip()[:80]!r} has no column "
+                        "separator (comma, semicolon, tab or '|'): columns separated by spaces "
+                        "are not read; separate them with commas")
     sep = sep if counts[sep] else ","
     cells = [c.strip().strip('"').strip("'") for c in first_line.strip().split(sep)]
     headerless = looks_like_data(cells)

@@ -283,7 +283,7 @@ def _order(rows: _Rows, kind, order, rep) -> None:
         raise DataError(f"{rows.file_prefix()}timestamps go backwards at {rows.line(i)} (the "
                         f"time jumps back by {(rows.ns[i - 1] - rows.ns[i]) / 1e9:g} s, to "
                         f"before {rows.line(i - 1)}){hint}: sort the rows by time "
-                        "(order='sort') or fix the times")
+                        "(order='sort', --order sort) or fix the times")
     first = rows.where(i)
     rows.take(np.argsort(rows.ns, kind="stable"))
     rep["backwards"] = dict(count=int(back.size), first=first,
@@ -351,6 +351,9 @@ def _period(rows: _Rows, start, end, relative, rep) -> None:
     ns = rows.ns
     lo = -np.inf if start is None else _bound(start, ns[0], relative, "start")
     hi = np.inf if end is None else _bound(end, ns[0], relative, "end")
+    if start is not None and end is not None and not hi > lo:
+        raise DataError(f"start={start!r} is not before end={end!r}: give a start earlier than "
+                        "the end")
     sel = (ns >= lo) & (ns < hi)
     if not sel.any():
         raise DataError(f"start={start!r}, end={end!r} leave no rows (the data run from "
@@ -468,9 +471,6 @@ def _convert(rows: _Rows, k, unit, band, q: Quantity, vname, at: _Clock, rep) ->
     fin = np.isfinite(vals)
     hz = q.convert(vals, unit)
     lab = q.label
-    if band is not None and q.check is not None and np.count_nonzero(
-            fin & ((hz < band[0]) | (hz > band[1]))) > 0.5 * max(int(fin.sum()), 1):
-        q.check(unit, hz, vals, vname, rows.where)     # most values out: say why (the unit)
     spikes = {"count": 0, f"band_{lab.lower()}": None if band is None else list(band)}
     if band is not None:
         out = fin & ((hz < band[0]) | (hz > band[1]))
@@ -480,12 +480,18 @@ def _convert(rows: _Rows, k, unit, band, q: Quantity, vname, at: _Clock, rep) ->
             j = int(np.flatnonzero(out)[0])
             if (frac > MAX_SPIKE_FRACTION and n_out > 3) or frac > 0.5:
                 med = float(np.median(hz[fin]))
+                why = ""
+                try:
+                    if q.check is not None:
+                        q.check(unit, hz, vals, vname, rows.where)
+                except DataError as e:      # the quantity's reading of why: the unit
+                    why = f" ({str(e).split('): ', 1)[-1]})"
                 raise DataError(
                     f"{n_out} values ({frac:.1%}) are outside the plausible band "
                     f"{band[0]:g}..{band[1]:g} {lab} (first at {rows.where(j)}: {hz[j]:.6g} {lab} "
                     f"as unit={unit!r}; median {med:.6g} {lab}): the unit is wrong (pass "
                     f"{q.unit_hint}) or the file is broken; widen the band (spike_band_hz=) if "
-                    "such values are real")
+                    f"such values are real{why}")
             idx = np.flatnonzero(out)
             spikes.update({"count": n_out, "listed": [
                 {"time": at.text(k[i]), "where": rows.where(i),
@@ -516,7 +522,7 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
             f"a gap of {gap_s[j]:g} s at {at.text(g0[j])} is longer than max_gap_s={max_gap_s:g} s"
             + (f" ({more} more such gaps, the longest {gap_s.max():g} s)" if more else "")
             + f": pass max_gap_s={math.ceil(gap_s.max()):g} (or more) to interpolate it, "
-              "allow_long_gaps=True (long_gaps='interpolate') to interpolate "
+              "long_gaps='interpolate' (allow_long_gaps=True, --allow-long-gaps) to interpolate "
               "every gap, long_gaps='split' to simulate the parts separately, or start=/end= "
               "for a period without it")
     listed = [dict(start=at.text(s), length_s=float(L)) for s, L in zip(g0[:MAX_LISTED],

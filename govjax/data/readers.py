@@ -60,7 +60,7 @@ from .parse import column_names, read_all
 from .pipeline import MAX_LISTED, Rules, assemble
 from .records import F0, DataError, FrequencyRecord, mean_std
 from .dates import DateReading
-from .sources import resolve_source
+from .sources import os_error, resolve_source
 from .units import FREQUENCY, Quantity, frequency_unit
 
 SPIKE_BAND_HZ = (47.5, 52.5)
@@ -146,12 +146,17 @@ def read_series(source, quantity: Quantity, *, band=None, format: str = "auto",
                   resample=resample, start=start, end=end).check()
     rep: dict[str, Any] = {}
     with contextlib.ExitStack() as stack:
-        members, src_notes = resolve_source(source, stack)
-        rep.update(src_notes)
-        rep["files"] = [m.name for m in members[:MAX_LISTED]]
-        rep["file_count"] = len(members)
-        dates = DateReading(given=_date_format(date_format), dayfirst=bool(dayfirst))
-        raw = read_all(members, rules.fmt, column, time_column, dates)
+        try:
+            members, src_notes = resolve_source(source, stack)
+            rep.update(src_notes)
+            rep["files"] = [m.name for m in members[:MAX_LISTED]]
+            rep["file_count"] = len(members)
+            dates = DateReading(given=_date_format(date_format), dayfirst=bool(dayfirst))
+            raw = read_all(members, rules.fmt, column, time_column, dates)
+        except OSError as e:
+            if isinstance(e, DataError):
+                raise
+            raise os_error(e) from None
     if dates.report() is not None:
         rep["date_format"] = dates.report()
     return assemble(raw, members, rep, rules, source, quantity)
@@ -160,8 +165,13 @@ def read_series(source, quantity: Quantity, *, band=None, format: str = "auto",
 def header_names(source) -> list:
     """Column names of the first data file of ``source`` (for choosing a column)."""
     with contextlib.ExitStack() as stack:
-        members, _ = resolve_source(source, stack)
-        return column_names(members[0])
+        try:
+            members, _ = resolve_source(source, stack)
+            return column_names(members[0])
+        except OSError as e:
+            if isinstance(e, DataError):
+                raise
+            raise os_error(e) from None
 
 
 def _date_format(fmt: Optional[str]) -> Optional[str]:

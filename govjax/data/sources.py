@@ -21,6 +21,13 @@ PARQUET_SUFFIXES = (".parquet", ".pq")
 SHARED_WEEK = "nordic_2015-01-01_to_07_statnett_1s.csv.gz"
 
 
+class MissingSource(DataError, FileNotFoundError):
+    """A source that does not exist (a :class:`DataError` and a ``FileNotFoundError``)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
 @dataclass
 class Member:
     """One data file of a source: a display name, how to open it (binary), its kind."""
@@ -63,11 +70,11 @@ def _expand(item, stack: contextlib.ExitStack, notes: dict) -> list:
     if not p.exists() and any(ch in s for ch in "*?["):
         hits = sorted(glob.glob(s))
         if not hits:
-            raise FileNotFoundError(f"no file matches the pattern {s!r}")
+            raise MissingSource(f"no file matches the pattern {s!r}: check the path")
         notes.setdefault("patterns", []).append(dict(pattern=s, files=len(hits)))
         return [m for h in hits for m in _expand(h, stack, notes)]
     if not p.exists():
-        raise FileNotFoundError(f"no such frequency file or folder: {p}")
+        raise MissingSource(f"{p} does not exist (no such file or folder): check the path")
     if p.is_dir():
         files = sorted(q for q in p.iterdir() if q.is_file() and (
             member_kind(q.name) or q.suffix.lower() in (".zip", ".7z")))
@@ -121,6 +128,24 @@ def resolve_source(source, stack: contextlib.ExitStack) -> tuple[list, dict]:
     notes: dict = {}
     members = [m for it in items for m in _expand(it, stack, notes)]
     return members, notes
+
+
+def os_error(e: OSError, name: str = "") -> DataError:
+    """An operating-system error on reading a file, in plain words with its path."""
+    path = e.filename or name
+    if isinstance(e, PermissionError):
+        return DataError(f"{path} cannot be read: permission denied (the file's permissions "
+                         "do not let this user read it); check them (e.g. chmod u+r) or read a "
+                         "copy")
+    if isinstance(e, IsADirectoryError):
+        return DataError(f"{path} is a folder, not a file: give a data file (or the folder "
+                         "itself, for its daily files)")
+    if isinstance(e, FileNotFoundError):
+        return MissingSource(f"{path} does not exist (no such file or folder): check the path")
+    if isinstance(e, NotADirectoryError):
+        return DataError(f"{path}: a part of the path is a file, not a folder: check the path")
+    return DataError(f"{path} cannot be read ({e.strerror or type(e).__name__}): check the file "
+                     "and its permissions")
 
 
 def open_binary(m: Member):

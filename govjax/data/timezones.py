@@ -47,7 +47,7 @@ def localize(ns: np.ndarray, tz: str, where: Callable[[int], str]) -> tuple[np.n
         if summer is None:
             raise DataError(f"{where(s0)}: {pd.Timestamp(int(ns[s0]))} does not exist in {tz} "
                             "local time (the hour skipped when summer time begins): the times "
-                            "are not that local time; pass tz='UTC' or the zone they "
+                            "are not that local time; pass tz='UTC' (--tz UTC) or the zone they "
                             "are in")
         if summer == standard:
             ns[s0:e0] -= summer
