@@ -221,11 +221,11 @@ def _block_times(s: pd.Series, name, lines, where: str, dr: DateReading
     if pd.api.types.is_datetime64_any_dtype(s):
         return (*_ns(s), None)
     if pd.api.types.is_numeric_dtype(s):
-        return np.rint(s.to_numpy(np.float64) * 1e9).astype(np.int64), "numeric", None
+        return (*_numeric_times(s, name, lines, where), None)
     st = s.astype(str).str.strip()
     num = pd.to_numeric(st, errors="coerce") if _is_number(st.iloc[0]) else None
     if num is not None and num.notna().all():
-        return np.rint(num.to_numpy(np.float64) * 1e9).astype(np.int64), "numeric", None
+        return (*_numeric_times(num, name, lines, where), None)
     if _TIME_OF_DAY.match(st.iloc[0]):
         td = pd.to_timedelta(st.where(st.str.count(":") >= 2, st + ":00"), errors="coerce")
         if td.isna().any():
@@ -242,6 +242,32 @@ def _block_times(s: pd.Series, name, lines, where: str, dr: DateReading
                         f"(first value {st.iloc[0]!r}): give every time in one form") from None
     ns, kind = _ns(ts)
     return ns, kind, None if alt is None else _ns(alt)[0]
+
+
+EPOCH_SCALES = ((1e17, "epoch-ns", 1), (1e14, "epoch-us", 1_000), (1e11, "epoch-ms", 1_000_000))
+"""Numeric times this large are Unix epoch nano-, micro- or milliseconds (as seconds they
+would lie past the year 5000): (smallest value, form, ns per unit)."""
+
+
+def _numeric_times(s: pd.Series, name, lines, where) -> tuple[np.ndarray, str]:
+    """Times [ns] of numeric times: seconds (epoch or from the start), or epoch ms/us/ns."""
+    v = s.to_numpy()
+    if not np.all(np.isfinite(v.astype(np.float64))):
+        i = int(np.flatnonzero(~np.isfinite(v.astype(np.float64)))[0])
+        raise DataError(f"{where}: the time column {str(name)!r} is not a finite number at line "
+                        f"{lines[i]}: fix that line")
+    big = float(np.abs(v[0]))
+    for lo, kind, per in EPOCH_SCALES:
+        if big >= lo:
+            if np.issubdtype(v.dtype, np.integer):
+                return v.astype(np.int64) * per, kind
+            return np.rint(v.astype(np.float64) * per).astype(np.int64), kind
+    if float(np.abs(v).max()) >= 9.2e9:
+        i = int(np.argmax(np.abs(v)))
+        raise DataError(f"{where}: the time column {str(name)!r} mixes magnitudes (line "
+                        f"{lines[i]}: {v[i]!r}; line {lines[0]}: {v[0]!r}): give every time "
+                        "in one unit")
+    return np.rint(v.astype(np.float64) * 1e9).astype(np.int64), "numeric"
 
 
 def _is_number(text: str) -> bool:

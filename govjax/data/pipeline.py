@@ -149,7 +149,8 @@ def assemble(raw, members, rep: dict, rules: Rules, source, q: Quantity):
     k, interval_ns = _grid(rows, rep)
     interval_s = interval_ns / 1e9
     unit = _unit(rows.vals, rules.unit, q, lay0.vname, rep)
-    at = _Clock(t_first, interval_ns, relative)
+    k, shift_pos, shift_cum = _compress_long_gaps(k, interval_s, rules)
+    at = _Clock(t_first, interval_ns, relative, shift_pos, shift_cum)
     hz = _convert(rows, k, unit, rules.band, q, lay0.vname, at, rep)
     grid, bounds = _gaps(hz, k, interval_s, rules, at, rep)
     del hz, k, rows                     # not needed past here (memory)
@@ -222,6 +223,9 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         rep["time_zone"] = "given in the file (an offset), converted to UTC"
         if fingrid and tz is None:
             rep["time_zone"] += "; Fingrid layout, but the times carry their own offset"
+    elif kind.startswith("epoch-"):
+        rep["time_format"] = (f"numeric, read as Unix epoch {_EPOCH_WORDS[kind]} (values >= "
+                              f"1e{ {'epoch-ms': 11, 'epoch-us': 14, 'epoch-ns': 17}[kind]}), UTC")
     elif kind == "numeric":
         if rows.ns.min() >= 10 ** 18 and rows.ns.max() < 10 ** 19:
             rep["time_format"] = "numeric, read as Unix epoch seconds (values >= 1e9), UTC"
@@ -234,6 +238,9 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         rep["no_date"] = True
         relative = True
     return layout, relative
+
+
+_EPOCH_WORDS = {"epoch-ms": "milliseconds", "epoch-us": "microseconds", "epoch-ns": "nanoseconds"}
 
 
 def _says_utc(name) -> bool:
@@ -255,7 +262,7 @@ def _layout_contradictions(rows: _Rows, kind, lay0, fmt, tz) -> None:
         raise DataError(f"{name}: tz={tz!r} contradicts the times of {str(lay0.tname)!r}, "
                         "which carry their own UTC offset (they are converted with it): leave "
                         "tz= out")
-    if local and kind == "numeric" and rows.ns.min() >= 10 ** 18:
+    if local and (kind.startswith("epoch-") or kind == "numeric" and rows.ns.min() >= 10 ** 18):
         raise DataError(f"{name}: tz={tz!r} contradicts the times of {str(lay0.tname)!r}, "
                         "which are Unix epoch seconds (UTC by definition): leave tz= out")
     if fmt == "fingrid" and lay0.header.replace(" ", "").replace('"', "").lower() != \
@@ -453,9 +460,19 @@ class _Clock:
     t_first: int
     interval_ns: int
     relative: bool
+    shift_pos: Any = None
+    shift_cum: Any = None
+
+    def index(self, k) -> int:
+        """The true grid index of compact index k (long gaps were shortened in the grid)."""
+        k = int(k)
+        if self.shift_pos is None or not len(self.shift_pos):
+            return k
+        j = int(np.searchsorted(self.shift_pos, k, side="right"))
+        return k + (int(self.shift_cum[j - 1]) if j else 0)
 
     def ns(self, k) -> int:
-        return self.t_first + int(k) * self.interval_ns
+        return self.t_first + self.index(k) * self.interval_ns
 
     def text(self, k) -> str:
         return _fmt_ns(self.ns(k), self.relative)
@@ -512,7 +529,9 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
     grid = np.full(n, np.nan)
     grid[k] = hz
     g0, gl = runs(np.isnan(grid))
-    gap_s = gl * interval_s
+    gl_true = np.array([at.index(s + L) - at.index(s) for s, L in zip(g0, gl)], np.int64) \
+        if at.shift_pos is not None and len(at.shift_pos) else gl
+    gap_s = gl_true * interval_s
     max_gap_s, rule = float(rules.max_gap_s), rules.long_gaps
     long_ = gap_s > max_gap_s + 1e-9
     if long_.any() and rule == "refuse":
@@ -536,7 +555,7 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
         left = grid[s - 1] if s > 0 else grid[s + L]
         right = grid[s + L] if s + L < n else left
         grid[s:s + L] = left + (right - left) * (np.arange(1, L + 1) / (L + 1))
-    rep["gaps"] = dict(count=int(gl.size), missing_samples=int(gl.sum()),
+    rep["gaps"] = dict(count=int(gl.size), missing_samples=int(gl_true.sum()),
                        longest_s=float(gap_s.max()) if gap_s.size else 0.0,
                        max_gap_s=max_gap_s, interpolated="linear", long_gaps=rule,
                        split=int(split.sum()), listed=listed,
@@ -552,6 +571,39 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
         cur = int(s + L)
     bounds.append((cur, n))
     return grid, [(a, b) for a, b in bounds if b > a]
+
+
+MAX_GRID_FACTOR = 4
+"""A grid with more than this many times the rows (and more than :data:`MAX_GRID` samples)
+is a record whose gaps would be interpolated over more samples than it holds."""
+MAX_GRID = 50_000_000
+
+
+def _compress_long_gaps(k, interval_s, rules: Rules):
+    """Long gaps that split the record are shortened in the grid (to just over max_gap_s),
+    so that a gap of years costs no memory; returns the compact indices and the table
+    (positions, cumulative shifts) that gives the true index. A grid that would still hold
+    far more samples than rows (long gaps interpolated) is refused."""
+    keep = int(math.floor(rules.max_gap_s / interval_s)) + 2   # NaN samples: still long
+    d = np.diff(k)
+    pos = np.flatnonzero(d - 1 > keep)
+    if pos.size and rules.long_gaps == "split":
+        excess = d[pos] - 1 - keep
+        k = k.copy()
+        cum = np.cumsum(excess)
+        shift = np.zeros(k.size, np.int64)
+        shift[pos + 1] = excess
+        k -= np.cumsum(shift)
+        return k, k[pos + 1], cum
+    n = int(k[-1]) + 1
+    if n > MAX_GRID and n > MAX_GRID_FACTOR * k.size:
+        raise DataError(f"the record spans {n} samples of {interval_s:g} s but holds only "
+                        f"{k.size} rows: its gaps (the longest {float(d.max() - 1) * interval_s:g} "
+                        "s) would be interpolated over more samples than it holds; let long gaps "
+                        "split the record (without allow_long_gaps=True), lower max_gap_s=, or "
+                        "choose a "
+                        "period (start=/end=)")
+    return k, None, None
 
 
 def _segments(grid, bounds, interval_s, resample, at: _Clock, rep) -> list:

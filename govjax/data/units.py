@@ -81,6 +81,8 @@ def detect_unit(v: np.ndarray) -> tuple[Optional[str], str]:
     if 5.0 <= p99 <= 1000.0 and sd >= MIN_MHZ_STD:
         return "mhz-deviation", (f"median {med:.3g} is not near 50 and 99 % of |values| are "
                                  f"<= {p99:.3g} (5..1000): a deviation in mHz")
+    if 5.0 <= p99 <= 1000.0 and _other_unit(med):
+        return None, f"median {med:.3g}: not a frequency in Hz nor a deviation" + _other_unit(med)
     if 5.0 <= p99 <= 1000.0:
         return None, (f"median {med:.3g}, 99 % of |values| <= {p99:.3g} would be mHz, but they "
                       f"vary by only {sd:.3g} (std < {MIN_MHZ_STD:g} mHz): too quiet for a "
@@ -92,6 +94,9 @@ def detect_unit(v: np.ndarray) -> tuple[Optional[str], str]:
 
 def _other_unit(med: float) -> str:
     """'; they look like kHz (...)' when the median is 50 Hz in kHz or mHz, else ''."""
+    if HZ_RANGE[0] <= -med <= HZ_RANGE[1]:
+        return (f"; the median {med:.6g} is a negative frequency: the sign is flipped in the "
+                "export; fix the column's sign")
     for scale, name in ((1000.0, "kHz"), (1e-3, "absolute mHz")):
         if HZ_RANGE[0] <= med * scale <= HZ_RANGE[1]:
             return (f"; the median {med:.6g} is {med * scale:.6g} Hz in {name}: the likely unit "
