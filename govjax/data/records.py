@@ -110,8 +110,8 @@ class FrequencyRecord:
         i1 = self.n if end is None else self._index(end, "end")
         if start is not None and end is not None and \
                 self._index(end, "end") <= self._index(start, "start"):
-            raise DataError(f"start={start!r} is not before end={end!r}: give a start earlier "
-                            "than the end")
+            raise DataError(f"start={start!r} is not before end={end!r}, so the slice holds no "
+                            "samples: give a start earlier than the end")
         i0, i1 = max(0, i0), min(self.n, i1)
         if i1 <= i0:
             raise DataError(f"the slice start={start!r}, end={end!r} holds no samples of a record "
