@@ -6,7 +6,8 @@ Knows nothing of the model or the simulation; everything above reads records thr
   spectra;
 - :mod:`.readers`: :func:`read_frequency` (and its strict form :func:`load_frequency`), one
   pipeline for every source and quantity: :mod:`.sources` (files, folders, archives),
-  :mod:`.parse` and :mod:`.columns` (text and Parquet), :mod:`.units`, :mod:`.timezones`,
+  :mod:`.parse` and :mod:`.columns` (text and Parquet), :mod:`.dates`, :mod:`.units`,
+  :mod:`.layouts`, :mod:`.timezones`,
   :mod:`.pipeline` (the cleaning);
 - :mod:`.gvo`: the guide-vane opening reader; :mod:`.inspect`: what ``data inspect`` prints;
 - :mod:`.synthetic`: the embedded synthetic Nordic month.

@@ -97,8 +97,8 @@ def _not_frequency(segs, rep: dict, column, src: str) -> None:
     name = rep.get("columns", {}).get("frequency")
     if column is None and _says_frequency(name):
         f = (rep.get("files") or [src])[0]
-        raise DataError(f"{f}: the column {name!r} is a grid frequency by its name, not a "
-                        "guide-vane opening: give the file of the opening here (the frequency "
+        raise DataError(f"{f} looks like a frequency record (its column {name!r} is named as "
+                        "a grid frequency), not a guide-vane opening: give the file of the opening here (the frequency "
                         "is given as the frequency data), or pass column= if that column "
                         "really is an opening")
     v = np.concatenate([x for x, _, _ in segs])

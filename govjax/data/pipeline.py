@@ -25,7 +25,6 @@ chunks where they can be.
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -36,11 +35,11 @@ import pandas as pd
 
 from .records import DataError, as_seconds, parse_bound, pooled_resolution_s, \
     resolution_note, runs
+from .layouts import EPOCH_WORDS, FINGRID_TZ, LAYOUT_TEXT, layout_contradictions
 from .timezones import localize
 from .units import Quantity
 
 FORMATS = ("auto", "fingrid", "dtu", "statnett", "csv", "parquet")
-FINGRID_TZ = "Europe/Helsinki"
 MAX_SPIKE_FRACTION = 0.05
 """More than this fraction of samples (and more than 3) outside the plausible band is refused
 (a wrong unit or a broken file, not spikes)."""
@@ -55,18 +54,6 @@ SNAP_TOL = 0.01
 """Timestamps within this fraction of the interval of a grid point are snapped to it."""
 CHUNK = 1 << 22
 """Rows per chunk where a pass over the whole record is done in chunks (memory)."""
-
-LAYOUT_TEXT = {
-    "fingrid": "Fingrid 'Frequency - historical data': daily CSV 'Time,Value', "
-               "YYYY-MM-DD HH:MM:SS.f in Finnish local time (Europe/Helsinki, summer time "
-               "included), values in Hz, 0.1 s",
-    "dtu": "DTU Nordic frequency measurements (2018 1 s, 2019 0.5 s): assumed CSV with a time "
-           "column (ISO 8601 UTC or Unix seconds) and a frequency column in Hz",
-    "statnett": "Statnett-style CSV: time_utc (YYYY-MM-DD HH:MM:SS, UTC), frequency_hz (Hz)",
-    "csv": "generic CSV: a time column and one or more value columns",
-    "parquet": "generic Parquet: a time column and one or more value columns",
-}
-
 
 @dataclass(frozen=True)
 class Rules:
@@ -210,7 +197,7 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         else ("parquet" if rows.members[0].kind == "parquet" else "csv")))
     rep["format"] = dict(layout=layout, how="given" if fmt != "auto" else "detected",
                          assumed=LAYOUT_TEXT[layout])
-    _layout_contradictions(rows, kind, lay0, fmt, tz)
+    layout_contradictions(rows.members[0].name, rows.ns, kind, lay0, fmt, tz)
     relative = False
     if kind == "naive":
         zone = tz or (FINGRID_TZ if fingrid else "UTC")
@@ -224,7 +211,7 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         if fingrid and tz is None:
             rep["time_zone"] += "; Fingrid layout, but the times carry their own offset"
     elif kind.startswith("epoch-"):
-        rep["time_format"] = (f"numeric, read as Unix epoch {_EPOCH_WORDS[kind]} (values >= "
+        rep["time_format"] = (f"numeric, read as Unix epoch {EPOCH_WORDS[kind]} (values >= "
                               f"1e{ {'epoch-ms': 11, 'epoch-us': 14, 'epoch-ns': 17}[kind]}), UTC")
     elif kind == "numeric":
         if rows.ns.min() >= 10 ** 18 and rows.ns.max() < 10 ** 19:
@@ -238,43 +225,6 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         rep["no_date"] = True
         relative = True
     return layout, relative
-
-
-_EPOCH_WORDS = {"epoch-ms": "milliseconds", "epoch-us": "microseconds", "epoch-ns": "nanoseconds"}
-
-
-def _says_utc(name) -> bool:
-    """Whether a column name says its times are UTC (``time_utc``, ``UTC time``, ``t_gmt``)."""
-    return bool(re.search(r"(^|[^a-z])(utc|gmt)([^a-z]|$)", str(name).lower()))
-
-
-def _layout_contradictions(rows: _Rows, kind, lay0, fmt, tz) -> None:
-    """Refuse a layout or a time zone that the file's own names (or times) contradict: a
-    local zone for a column named UTC or for times with an offset or in epoch seconds, the
-    Fingrid layout (Finnish local time) for a file whose header is not Fingrid's."""
-    name = rows.members[0].name
-    local = tz is not None and tz.strip().upper() not in ("UTC", "Z", "ETC/UTC", "GMT")
-    if local and kind == "naive" and _says_utc(lay0.tname):
-        raise DataError(f"{name}: tz={tz!r} contradicts the time column {str(lay0.tname)!r}, "
-                        "whose name says its times are UTC: leave tz= out (they are read as "
-                        "UTC), or rename the column if its times really are local")
-    if local and kind == "utc":
-        raise DataError(f"{name}: tz={tz!r} contradicts the times of {str(lay0.tname)!r}, "
-                        "which carry their own UTC offset (they are converted with it): leave "
-                        "tz= out")
-    if local and (kind.startswith("epoch-") or kind == "numeric" and rows.ns.min() >= 10 ** 18):
-        raise DataError(f"{name}: tz={tz!r} contradicts the times of {str(lay0.tname)!r}, "
-                        "which are Unix epoch seconds (UTC by definition): leave tz= out")
-    if fmt == "fingrid" and lay0.header.replace(" ", "").replace('"', "").lower() != \
-            "time,value":
-        raise DataError(f"{name}: format='fingrid' contradicts the file: its header is "
-                        f"{lay0.header!r}, not Fingrid's 'Time,Value'; the Fingrid layout reads "
-                        "the times as Finnish local time (a 2-3 h shift for times in UTC): "
-                        "leave format= out (the layout is detected), or give tz= for the zone "
-                        "the times are in")
-    if fmt == "statnett" and local:
-        raise DataError(f"{name}: format='statnett' (times in UTC) contradicts tz={tz!r}: "
-                        "leave one of them out")
 
 
 def _order(rows: _Rows, kind, order, rep) -> None:

@@ -159,8 +159,8 @@ def test_mixed_time_formats_name_the_first_offending_line(capsys, tmp_path):
 # ----------------------------------------------------------------------------- gvo
 def test_frequency_file_given_as_gvo_is_refused(capsys, tmp_path):
     p = write(tmp_path, "f.csv", "time,frequency", _times(), _values())
-    err = refused(capsys, tmp_path, ["gvo", str(p)], "'frequency'", "grid frequency",
-                  "--gvo-column")
+    err = refused(capsys, tmp_path, ["gvo", str(p)], "'frequency'", "looks like a frequency "
+                  "record", "--gvo-column")
     assert "--column" not in err.replace("--gvo-column", "")
 
 
