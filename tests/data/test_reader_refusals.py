@@ -150,4 +150,4 @@ def test_day_month_dates_read_back_exactly(tmp_path, start, n, step, sep, dayfir
         return
     rec = read_frequency(p, resample=None, max_gap_s=1e6, **kw)
     assert rec.start == t[0].tz_localize("UTC")
-    assert rec.n == (n - 1) * 1 + 1 and rec.interval_s == step
+    assert rec.n == n and rec.interval_s == step
