@@ -127,8 +127,9 @@ def unit_contradiction(unit: str, v: np.ndarray) -> Optional[str]:
     absolute = HZ_RANGE[0] <= med <= HZ_RANGE[1]
     if unit == "hz-deviation":
         if absolute:
-            return (f"the median {med:.6g} is absolute frequency in Hz, not a deviation "
-                    "(which stays within +-5 Hz): pass unit='hz'")
+            return (f"the median {med:.6g} is absolute frequency in Hz, not a deviation (read "
+                    f"as one it lies at {F0 + med:.6g} Hz, far outside the plausible band of a "
+                    "deviation, +-5 Hz): pass unit='hz'")
         if p99 > HZ_RANGE[1] - F0:
             return (f"99 % of |values| are up to {p99:.3g}, beyond the +-5 Hz a deviation in Hz "
                     "stays within: they look like mHz; pass unit='mhz-deviation'")
