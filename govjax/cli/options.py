@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from typing import Optional
 
@@ -202,6 +203,55 @@ def emit(args, result: dict, text: Optional[str] = None) -> None:
         print(text if text is not None else json.dumps(jsonable(result), indent=2))
 
 
+def _long_gaps_flag(value: str) -> str:
+    return {"interpolate": "--allow-long-gaps", "split": "the default (no --allow-long-gaps)"
+            }.get(value, "--max-gap")
+
+
+FREQUENCY_FLAGS = dict(
+    column="--column", time_column="--time-column", unit="--unit", tz="--tz",
+    max_gap_s="--max-gap", allow_long_gaps=lambda v: "--allow-long-gaps",
+    long_gaps=_long_gaps_flag, start="--start", end="--end", order="--order",
+    duplicates="--duplicates", format="--format", resample="--resample",
+    spike_band_hz="--spike-band", dayfirst=lambda v: "--dayfirst", date_format="--date-format")
+"""The command-line flag of each argument of :func:`govjax.data.readers.read_frequency` (a
+callable: the words for the argument's value)."""
+GVO_FLAGS = dict(
+    column="--gvo-column", time_column="--gvo-time-column", unit="--gvo-unit",
+    max_gap_s="--gvo-max-gap", start="--gvo-start", end="--gvo-end", stroke="--stroke",
+    allow_long_gaps=None, long_gaps=None, tz=None, order=None, duplicates=None, format=None,
+    resample=None, spike_band_hz=None, dayfirst=None, date_format=None)
+"""The same for :func:`govjax.data.gvo.read_gvo` in ``govjax gvo`` / ``calibrate`` (None: the
+command has no flag for it; the hint is dropped)."""
+_KWARG = re.compile(r"(?<![\w\-.])([a-z][a-z_]*)=('[^']*'|\"[^\"]*\"|[^\s,;:)(/'\"]+)?")
+
+
+def cli_words(msg: str, flags: dict = FREQUENCY_FLAGS) -> str:
+    """A data-layer message with each Python argument it names (``unit='hz'``, ``column=``)
+    said as the command's flag (``--unit hz``, ``--column``); an argument the command has no
+    flag for (``flags[name] is None``) is dropped with its parentheses."""
+    def sub(m):
+        name, val = m.group(1), m.group(2)
+        if name not in flags:
+            return m.group(0)
+        f = flags[name]
+        if f is None:
+            return "\0"
+        v = (val or "").strip("'\"")
+        if callable(f):
+            return f(v)
+        return f"{f} {v}" if v else f
+
+    if None in flags.values():        # another reader's flags in the library's text: not ours
+        msg = re.sub(r"\s*\(--[^()]*\)", "", msg)
+    out = _KWARG.sub(sub, msg)
+    out = re.sub(r"\(([^()]*--[^()]*)\)", lambda m: "(" + ", ".join(dict.fromkeys(
+        p.strip() for p in m.group(1).split(","))) + ")", out)      # "(--x, --x)": once
+    out = re.sub(r"(--[\w-]+(?: [\w./+-]+)?) \(\1\)", r"\1", out)   # "--x v (--x v)": once
+    out = re.sub(r"\s*\([^()]*\0[^()]*\)", "", out)
+    return out.replace("\0", "")
+
+
 def add_reader_options(g) -> None:
     """The reader options beyond --column/--unit (shared by every command that reads data)."""
     g.add_argument("--format", choices=list(FORMATS), default="auto",
@@ -209,6 +259,13 @@ def add_reader_options(g) -> None:
     g.add_argument("--time-column", help="time column to use (default: detected)")
     g.add_argument("--tz", help="time zone of times without an offset (default: UTC; Finnish "
                                 "local time for the Fingrid layout)")
+    g.add_argument("--dayfirst", action="store_true", default=False,
+                   help="dates with day and month before the year are day first (02/01/2015 = "
+                        "2 January); without it the data must decide (a day above 12), else "
+                        "they are refused")
+    g.add_argument("--date-format", metavar="FMT",
+                   help="format of every time, as for strftime (e.g. '%%m/%%d/%%Y %%H:%%M:%%S' "
+                        "for month first; default: ISO 8601, or detected and reported)")
     g.add_argument("--duplicates", choices=list(DUPLICATE_RULES), default="refuse",
                    help="rule for a time given twice with different values (default refuse)")
     g.add_argument("--order", choices=list(ORDER_RULES), default="refuse",
@@ -237,7 +294,8 @@ def read_options(args) -> dict:
                 duplicates=getattr(args, "duplicates", "refuse"),
                 order=getattr(args, "order", "refuse"),
                 spike_band_hz=tuple(getattr(args, "spike_band", SPIKE_BAND_HZ)),
-                resample=res)
+                resample=res, dayfirst=bool(getattr(args, "dayfirst", False)),
+                date_format=getattr(args, "date_format", None))
 
 
 def common_options(p: argparse.ArgumentParser) -> None:

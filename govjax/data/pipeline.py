@@ -35,11 +35,11 @@ import pandas as pd
 
 from .records import DataError, as_seconds, parse_bound, pooled_resolution_s, \
     resolution_note, runs
+from .layouts import EPOCH_WORDS, FINGRID_TZ, LAYOUT_TEXT, layout_contradictions
 from .timezones import localize
 from .units import Quantity
 
 FORMATS = ("auto", "fingrid", "dtu", "statnett", "csv", "parquet")
-FINGRID_TZ = "Europe/Helsinki"
 MAX_SPIKE_FRACTION = 0.05
 """More than this fraction of samples (and more than 3) outside the plausible band is refused
 (a wrong unit or a broken file, not spikes)."""
@@ -54,18 +54,6 @@ SNAP_TOL = 0.01
 """Timestamps within this fraction of the interval of a grid point are snapped to it."""
 CHUNK = 1 << 22
 """Rows per chunk where a pass over the whole record is done in chunks (memory)."""
-
-LAYOUT_TEXT = {
-    "fingrid": "Fingrid 'Frequency - historical data': daily CSV 'Time,Value', "
-               "YYYY-MM-DD HH:MM:SS.f in Finnish local time (Europe/Helsinki, summer time "
-               "included), values in Hz, 0.1 s",
-    "dtu": "DTU Nordic frequency measurements (2018 1 s, 2019 0.5 s): assumed CSV with a time "
-           "column (ISO 8601 UTC or Unix seconds) and a frequency column in Hz",
-    "statnett": "Statnett-style CSV: time_utc (YYYY-MM-DD HH:MM:SS, UTC), frequency_hz (Hz)",
-    "csv": "generic CSV: a time column and one or more value columns",
-    "parquet": "generic Parquet: a time column and one or more value columns",
-}
-
 
 @dataclass(frozen=True)
 class Rules:
@@ -148,7 +136,8 @@ def assemble(raw, members, rep: dict, rules: Rules, source, q: Quantity):
     k, interval_ns = _grid(rows, rep)
     interval_s = interval_ns / 1e9
     unit = _unit(rows.vals, rules.unit, q, lay0.vname, rep)
-    at = _Clock(t_first, interval_ns, relative)
+    k, shift_pos, shift_cum = _compress_long_gaps(k, interval_s, rules)
+    at = _Clock(t_first, interval_ns, relative, shift_pos, shift_cum)
     hz = _convert(rows, k, unit, rules.band, q, lay0.vname, at, rep)
     grid, bounds = _gaps(hz, k, interval_s, rules, at, rep)
     del hz, k, rows                     # not needed past here (memory)
@@ -208,6 +197,7 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         else ("parquet" if rows.members[0].kind == "parquet" else "csv")))
     rep["format"] = dict(layout=layout, how="given" if fmt != "auto" else "detected",
                          assumed=LAYOUT_TEXT[layout])
+    layout_contradictions(rows.members[0].name, rows.ns, kind, lay0, fmt, tz)
     relative = False
     if kind == "naive":
         zone = tz or (FINGRID_TZ if fingrid else "UTC")
@@ -220,6 +210,9 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         rep["time_zone"] = "given in the file (an offset), converted to UTC"
         if fingrid and tz is None:
             rep["time_zone"] += "; Fingrid layout, but the times carry their own offset"
+    elif kind.startswith("epoch-"):
+        rep["time_format"] = (f"numeric, read as Unix epoch {EPOCH_WORDS[kind]} (values >= "
+                              f"1e{ {'epoch-ms': 11, 'epoch-us': 14, 'epoch-ns': 17}[kind]}), UTC")
     elif kind == "numeric":
         if rows.ns.min() >= 10 ** 18 and rows.ns.max() < 10 ** 19:
             rep["time_format"] = "numeric, read as Unix epoch seconds (values >= 1e9), UTC"
@@ -288,7 +281,7 @@ def _duplicate_message(rows: _Rows, j: int, count: int, relative) -> str:
     return (f"{rows.where(j)}: the time {_fmt_ns(rows.ns[j], relative)} is duplicated with a "
             f"different value ({count} such row{'s' if count > 1 else ''}; the first "
             f"duplicated with different values at {pair}): keep one of them, or pass "
-            "duplicates='first', 'last' or 'mean' (--duplicates)")
+            "duplicates='first', duplicates='last' or duplicates='mean'")
 
 
 def _mean_of_equal_times(rows: _Rows, dup) -> np.ndarray:
@@ -315,6 +308,9 @@ def _period(rows: _Rows, start, end, relative, rep) -> None:
     ns = rows.ns
     lo = -np.inf if start is None else _bound(start, ns[0], relative, "start")
     hi = np.inf if end is None else _bound(end, ns[0], relative, "end")
+    if start is not None and end is not None and not hi > lo:
+        raise DataError(f"start={start!r} is not before end={end!r}: give a start earlier than "
+                        "the end")
     sel = (ns >= lo) & (ns < hi)
     if not sel.any():
         raise DataError(f"start={start!r}, end={end!r} leave no rows (the data run from "
@@ -329,9 +325,9 @@ def _edges(rows: _Rows, vname, q: Quantity, rep) -> None:
     """Rows without a value before the first value and after the last are dropped."""
     fin = np.isfinite(rows.vals)
     if not fin.any():
-        raise DataError(f"the {q.name} column {str(vname)!r} has no values"
-                        + (" in the chosen period" if "period" in rep else "")
-                        + ": check column= (--column)")
+        where = (" in the chosen period (start=/end=)" if "period" in rep else "")
+        raise DataError(f"the {q.name} column {str(vname)!r} has no values{where}: every cell is "
+                        "empty or NaN; choose the column that holds the values (column=)")
     i0, i1 = int(np.argmax(fin)), int(fin.size - np.argmax(fin[::-1]))
     if i0 or i1 < fin.size:
         rep["edge_rows_without_value_dropped"] = int(i0 + fin.size - i1)
@@ -396,8 +392,12 @@ def _unit(vals, unit, q: Quantity, vname, rep) -> str:
         rep["unit"] = dict(unit=u_det, how="detected", why=why)
         return u_det
     rep["unit"] = dict(unit=unit, how="given")
+    why_not = q.contradicts(unit, sub) if q.contradicts is not None else None
+    if why_not:
+        raise DataError(f"column {str(vname)!r}: unit={unit!r} is implausible for these values: "
+                        f"{why_not}")
     if u_det is not None and u_det != unit:
-        w = f"unit given as {unit!r}, but the values look like {u_det!r} ({why}): check --unit"
+        w = f"unit given as {unit!r}, but the values look like {u_det!r} ({why}): check unit="
         rep["unit"]["warning"] = w
         rep.setdefault("warnings", []).append(w)
     return unit
@@ -410,9 +410,19 @@ class _Clock:
     t_first: int
     interval_ns: int
     relative: bool
+    shift_pos: Any = None
+    shift_cum: Any = None
+
+    def index(self, k) -> int:
+        """The true grid index of compact index k (long gaps were shortened in the grid)."""
+        k = int(k)
+        if self.shift_pos is None or not len(self.shift_pos):
+            return k
+        j = int(np.searchsorted(self.shift_pos, k, side="right"))
+        return k + (int(self.shift_cum[j - 1]) if j else 0)
 
     def ns(self, k) -> int:
-        return self.t_first + int(k) * self.interval_ns
+        return self.t_first + self.index(k) * self.interval_ns
 
     def text(self, k) -> str:
         return _fmt_ns(self.ns(k), self.relative)
@@ -437,12 +447,18 @@ def _convert(rows: _Rows, k, unit, band, q: Quantity, vname, at: _Clock, rep) ->
             j = int(np.flatnonzero(out)[0])
             if (frac > MAX_SPIKE_FRACTION and n_out > 3) or frac > 0.5:
                 med = float(np.median(hz[fin]))
+                why = ""
+                try:
+                    if q.check is not None:
+                        q.check(unit, hz, vals, vname, rows.where)
+                except DataError as e:      # the quantity's reading of why: the unit
+                    why = f" ({str(e).split('): ', 1)[-1]})"
                 raise DataError(
                     f"{n_out} values ({frac:.1%}) are outside the plausible band "
                     f"{band[0]:g}..{band[1]:g} {lab} (first at {rows.where(j)}: {hz[j]:.6g} {lab} "
-                    f"as unit={unit!r}; median {med:.6g} {lab}): the unit is wrong (pass unit=, "
-                    "--unit) or the file is broken; widen the band (--spike-band) if "
-                    "such values are real")
+                    f"as unit={unit!r}; median {med:.6g} {lab}): the unit is wrong (pass "
+                    f"{q.unit_hint}) or the file is broken; widen the band (spike_band_hz=) if "
+                    f"such values are real{why}")
             idx = np.flatnonzero(out)
             spikes.update({"count": n_out, "listed": [
                 {"time": at.text(k[i]), "where": rows.where(i),
@@ -463,7 +479,9 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
     grid = np.full(n, np.nan)
     grid[k] = hz
     g0, gl = runs(np.isnan(grid))
-    gap_s = gl * interval_s
+    gl_true = np.array([at.index(s + L) - at.index(s) for s, L in zip(g0, gl)], np.int64) \
+        if at.shift_pos is not None and len(at.shift_pos) else gl
+    gap_s = gl_true * interval_s
     max_gap_s, rule = float(rules.max_gap_s), rules.long_gaps
     long_ = gap_s > max_gap_s + 1e-9
     if long_.any() and rule == "refuse":
@@ -487,7 +505,7 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
         left = grid[s - 1] if s > 0 else grid[s + L]
         right = grid[s + L] if s + L < n else left
         grid[s:s + L] = left + (right - left) * (np.arange(1, L + 1) / (L + 1))
-    rep["gaps"] = dict(count=int(gl.size), missing_samples=int(gl.sum()),
+    rep["gaps"] = dict(count=int(gl.size), missing_samples=int(gl_true.sum()),
                        longest_s=float(gap_s.max()) if gap_s.size else 0.0,
                        max_gap_s=max_gap_s, interpolated="linear", long_gaps=rule,
                        split=int(split.sum()), listed=listed,
@@ -503,6 +521,39 @@ def _gaps(hz, k, interval_s, rules: Rules, at: _Clock, rep) -> tuple[np.ndarray,
         cur = int(s + L)
     bounds.append((cur, n))
     return grid, [(a, b) for a, b in bounds if b > a]
+
+
+MAX_GRID_FACTOR = 4
+"""A grid with more than this many times the rows (and more than :data:`MAX_GRID` samples)
+is a record whose gaps would be interpolated over more samples than it holds."""
+MAX_GRID = 50_000_000
+
+
+def _compress_long_gaps(k, interval_s, rules: Rules):
+    """Long gaps that split the record are shortened in the grid (to just over max_gap_s),
+    so that a gap of years costs no memory; returns the compact indices and the table
+    (positions, cumulative shifts) that gives the true index. A grid that would still hold
+    far more samples than rows (long gaps interpolated) is refused."""
+    keep = int(math.floor(rules.max_gap_s / interval_s)) + 2   # NaN samples: still long
+    d = np.diff(k)
+    pos = np.flatnonzero(d - 1 > keep)
+    if pos.size and rules.long_gaps == "split":
+        excess = d[pos] - 1 - keep
+        k = k.copy()
+        cum = np.cumsum(excess)
+        shift = np.zeros(k.size, np.int64)
+        shift[pos + 1] = excess
+        k -= np.cumsum(shift)
+        return k, k[pos + 1], cum
+    n = int(k[-1]) + 1
+    if n > MAX_GRID and n > MAX_GRID_FACTOR * k.size:
+        raise DataError(f"the record spans {n} samples of {interval_s:g} s but holds only "
+                        f"{k.size} rows: its gaps (the longest {float(d.max() - 1) * interval_s:g} "
+                        "s) would be interpolated over more samples than it holds; let long gaps "
+                        "split the record (without allow_long_gaps=True), lower max_gap_s=, or "
+                        "choose a "
+                        "period (start=/end=)")
+    return k, None, None
 
 
 def _segments(grid, bounds, interval_s, resample, at: _Clock, rep) -> list:
@@ -530,7 +581,7 @@ def _segments(grid, bounds, interval_s, resample, at: _Clock, rep) -> list:
         seg_recs.append((x, iv, t0))
     if not seg_recs:
         raise DataError("every segment is shorter than one resampled step: use resample=None "
-                        "(--resample none) or a longer record")
+                        "or a longer record")
     rep["samples"] = int(sum(x.size for x, _, _ in seg_recs))
     rep["start"] = None if seg_recs[0][2] is None else str(seg_recs[0][2])
     rep["segments"] = [dict(start=None if t is None else str(t), samples=int(x.size),
