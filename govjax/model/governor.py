@@ -193,7 +193,9 @@ def mech_coefficients(mech: Mechanics, cfg: StepConfig) -> MechCoeffs:
     frac = jnp.maximum(lax.stop_gradient(d) - n, 0.0)
     frac = jnp.where(frac < 1e-9, 0.0, frac)
     # the value above (whole steps snapped to frac = 0); the derivative d frac / d Td = 1 / dt
-    # everywhere, so that at a whole-step delay it is the interpolation's slope from above
+    # everywhere, so that at a whole-step delay it is the interpolation's slope from above (the
+    # one-sided derivative: y has a kink there, and a central difference gives the mean of the
+    # slopes from above and below; tests/model/test_delay_gradient.py checks both)
     frac = frac + (d - lax.stop_gradient(d))
     n = jnp.clip(n, 0, cfg.buffer_len - 1).astype(jnp.int32)
     return MechCoeffs(a, cfg.dt - ty * (1.0 - a), by, n, frac)
