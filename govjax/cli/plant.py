@@ -6,9 +6,19 @@ from ..model.plant import plant_dict, plant_to_toml
 from .options import add_plant_options, add_settings_options, emit, plant_from, settings_from
 
 
+def with_settings_overrides(plant, settings):
+    """The plant with ``settings`` (those of the command line) in service; each setting that
+    differs from the file's is listed in ``overrides`` as ``settings.KEY`` -> ``--flag``."""
+    over = dict(plant.overrides)
+    for k in settings._fields:
+        if getattr(settings, k) != getattr(plant.settings, k):
+            over[f"settings.{k}"] = "--" + k.replace("_", "-")
+    return plant._replace(settings=settings, overrides=tuple(over.items()))
+
+
 def run(args):
     plant = plant_from(args)
-    plant = plant._replace(settings=settings_from(args, plant))  # --kp ... change the file's
+    plant = with_settings_overrides(plant, settings_from(args, plant))  # --kp ... override
     res = plant_dict(plant)
     text = plant_to_toml(plant)
     if args.out:

@@ -98,8 +98,17 @@ def test_plant_show_default_and_out(capsys, tmp_path):
     assert d["source"] == "Table 1-2" and d["grid"] == {"m_s": 13.0, "d_pu": 0.5, "tp_s": 0.1}
     out = tmp_path / "mine.toml"
     d = run_json(capsys, ["plant", "show", "--grid-m", "8", "--kp", "2", "--out", str(out)])
-    assert d["overrides"] == {"grid.m_s": "--grid-m"} and d["settings_in_service"]["kp"] == 2.0
-    assert run_json(capsys, ["plant", "show", "--plant", str(out)])["grid"]["m_s"] == 8.0
+    assert d["overrides"] == {"grid.m_s": "--grid-m", "settings.kp": "--kp"}
+    assert d["settings_in_service"]["kp"] == 2.0
+    assert "settings.kp (--kp)" in out.read_text().splitlines()[2]
+    back = run_json(capsys, ["plant", "show", "--plant", str(out)])
+    assert back["grid"]["m_s"] == 8.0 and back["settings_in_service"]["kp"] == 2.0
+    assert "overrides" not in back
+    # a setting equal to the file's (kp = 2.0 in service) is no override; the others are
+    d = run_json(capsys, ["plant", "show", "--plant", WORN, "--kp", "2.0",
+                          "--floating-dead-zone", "0.0004"])
+    assert d["overrides"] == {"settings.floating_dead_zone": "--floating-dead-zone"}
+    assert d["settings_in_service"]["floating_dead_zone"] == 0.0004
 
 
 # ------------------------------------------------------------------------- bad files
