@@ -61,7 +61,8 @@ def _gov_step(e, st, buf, kp, ki, bp, a_f, edz, efdz, a_y, ramp, dt, by, n_d, fr
 
 @njit
 def _kernel(df, n_sub, m_out, linear, threshold, stop_tol, kp, ki, bp, a_f, edz, efdz,
-            a_y, ramp, dt, by, n_d, frac, a_q, k_pl, a_g, d_grid, a_p, do_open, do_closed):
+            a_y, ramp, dt, by, n_d, frac, a_q, b_q, k_pl, a_g, d_grid, a_p, do_open,
+            do_closed):
     L = n_d + 1
     g_open = np.zeros(6)
     b_open = np.zeros(L)
@@ -79,8 +80,9 @@ def _kernel(df, n_sub, m_out, linear, threshold, stop_tol, kp, ki, bp, a_f, edz,
     raw = 0.0
     # moments
     fs1 = fs2 = ms1 = ms2 = 0.0
-    q_ref = 0.0
-    q = 0.0
+    # plant lag states r: the lag's response to the past GVO (the first-order hold below)
+    r_ref = 0.0
+    r = 0.0
     f_cl = df[0]
     w_f = d_grid * df[0]
     c_inv = d_grid / (1.0 - a_g)
@@ -124,13 +126,15 @@ def _kernel(df, n_sub, m_out, linear, threshold, stop_tol, kp, ki, bp, a_f, edz,
             if do_closed:
                 y_r = _gov_step(-fm, g_ref, b_ref, 1.0, 5.0 / 12.0, 0.04, a_f_ref, 0.0, 0.0,
                                 a_y, ramp, dt, by, n_d, frac)
-                q_ref = a_q * q_ref + (1.0 - a_q) * y_r
+                q_ref = r_ref + b_q * y_r
+                r_ref = a_q * q_ref + (1.0 - a_q - b_q) * y_r
                 pm_ref = k_pl * (3.0 * q_ref - 2.0 * y_r)
                 w_f = a_p * w_f + (1.0 - a_p) * (c_inv * (fn - a_g * fm))
                 p_load = pm_ref - w_f
                 y_c = _gov_step(-f_cl, g_cl, b_cl, kp, ki, bp, a_f, edz, efdz, a_y, ramp, dt,
                                 by, n_d, frac)
-                q = a_q * q + (1.0 - a_q) * y_c
+                q = r + b_q * y_c
+                r = a_q * q + (1.0 - a_q - b_q) * y_c
                 pm = k_pl * (3.0 * q - 2.0 * y_c)
                 f_cl = a_g * f_cl + c_grid * (pm - p_load)
             fm = fn
@@ -151,6 +155,10 @@ def run(df, settings=None, *, open_loop=True, closed_loop=True, dt=0.01, interva
     a_y = math.exp(-dt / ty)
     ramp = dt - ty * (1.0 - a_y)
     a_f = math.exp(-dt / s["tf"]) if s["tf"] > 0 else 0.0
+    # the turbine's lag 1/(1 + 0.5 Tw s) for a GVO linear between steps (first-order hold,
+    # exact): q[k] = a q[k-1] + (1 - a) y[k-1] + b (y[k] - y[k-1])
+    a_q = math.exp(-dt / (0.5 * tw))
+    b_q = 1.0 - 0.5 * tw * (1.0 - a_q) / dt
     dd = td / dt
     n_d = int(math.floor(dd + 1e-9))
     frac = max(dd - n_d, 0.0)
@@ -159,8 +167,7 @@ def run(df, settings=None, *, open_loop=True, closed_loop=True, dt=0.01, interva
     out = _kernel(np.ascontiguousarray(df, np.float64), n_sub, m_out, interp == "linear",
                   float(threshold), float(stop_tol), float(s["kp"]), float(s["ki"]),
                   float(s["bp"]), a_f, float(s["dead_zone"]), float(s["floating_dead_zone"]),
-                  a_y, ramp, float(dt), float(by), n_d, frac, math.exp(-dt / (0.5 * tw)),
-                  float(k), math.exp(-dt * d / m), float(d), math.exp(-dt / tp),
+                  a_y, ramp, float(dt), float(by), n_d, frac, a_q, b_q, float(k), math.exp(-dt * d / m), float(d), math.exp(-dt / tp),
                   bool(open_loop), bool(closed_loop))
     dist, count, raw, fs1, fs2, ms1, ms2, n = out
 
