@@ -15,9 +15,16 @@ optimised at once (one vmapped batch of the smooth proxy, ``tune.optimise``):
    part near the lowest std gets its share of points), the nearest ones moved just below the
    default's std and each in-space paper setting's std (so a front point can dominate it), and
    each point is warm-started from the phase-1 points that bracket its new bound;
-4. every point is re-evaluated exactly on the whole record; points that break a constraint or
-   are dominated by another point found are dropped (and listed), so the front is
-   non-dominated among the points found.
+4. every point is re-evaluated exactly on the whole record; the proxy's bias at each point
+   (exact std minus proxy std, relative to the default's) is measured and reported
+   (``proxy_bias``), and each point whose exact std breaks its bound is re-optimised once with
+   the bound moved by that bias (as ``tune`` does between its rounds) and kept when it then
+   meets it;
+5. the point at the default's std is ``tune``'s (least wear with the std at most the default's,
+   the same procedure and options as ``govjax tune --max-freq-std default``), so every front
+   has a point there and ``chosen`` agrees with ``tune``;
+6. points that break a constraint or are dominated by another point found are dropped (and
+   listed), so the front is non-dominated among the points found.
 
 The baselines (``govjax.analysis.baselines``: random search, NSGA-II) run at the same number of
 full simulations (``tune.Problem.counts``); the fronts are compared by the hypervolume of their
@@ -45,7 +52,7 @@ from .tuning.optimiser import Spec, optimise
 from .tuning.problem import Problem
 from .tuning.proxy import Proxy
 from .tuning.space import Space, parse_params
-from .tuning.tuner import describe
+from .tuning.tuner import InfeasibleError, describe, tune
 
 HV_MARGIN = 0.05
 """The hypervolume's reference point lies this fraction of the front's range beyond its worst
@@ -261,7 +268,54 @@ def _warm_starts(ph: _Phase1, grid: np.ndarray, size: int) -> np.ndarray:
     return u2
 
 
-def _exact_points(problem: Problem, theta, eps2, snapped) -> tuple:
+def _correct_bias(problem: Problem, r2, eps2, iterations: int, temperature: float) -> tuple:
+    """(theta, proxy_bias): the phase-2 points, those whose exact std broke their bound
+    re-optimised once from where they were with the bound moved by the proxy's bias there (the
+    whole batch at once, one compiled shape; the others keep their setting unless the round
+    gives them less wear within their bound), and the bias report."""
+    sp = problem.space
+    pref = problem.proxy_reference()
+    v, _ = problem.proxy(r2.theta, temperature)
+    exs = problem.exact([sp.settings(t) for t in r2.theta], desc="front points")
+    rel = np.array([problem.relative(e) for e in exs])
+    bias = rel[:, 1] - v[:, 1] / pref[1]
+    tol = 1 + 1e-9
+    over = np.isfinite(eps2) & (rel[:, 1] > eps2 * tol)
+    theta = np.array(r2.theta, copy=True)
+    report = dict(std_rel=bias.tolist(), wear_rel=(rel[:, 0] - problem.wear(v, pref)).tolist(),
+                  over_bound_before=int(over.sum()), corrected=[])
+    if not over.any():
+        return theta, report
+    eps3 = np.where(over, eps2 - bias - 0.002, eps2)
+    a_w, a_s = _weights(eps2.size)
+    r3 = optimise(problem, r2.u, Spec(a_w, a_s, eps3, np.full(eps2.size, np.inf)),
+                  iterations=max(5, iterations), lr=0.1, lr_end=0.003,
+                  temperatures=(temperature, temperature), final_values=False,
+                  desc="front, bias correction")
+    ex3 = problem.exact([sp.settings(t) for t in r3.theta], desc="front points")
+    for i in range(1, eps2.size):
+        w3, s3 = problem.relative(ex3[i])
+        if s3 <= eps2[i] * tol and (over[i] or w3 < rel[i, 0]):
+            theta[i] = r3.theta[i]
+            report["corrected"].append(i)
+    return theta, report
+
+
+def _tune_point(problem: Problem, start: GovernorParams) -> Optional[dict]:
+    """The front's point at the default's std: ``tune``'s least-wear setting with the std at
+    most the default's (None when ``tune`` finds none, e.g. under FCR constraints)."""
+    try:
+        t = tune(None, problem=problem, start=start, max_freq_std="default")
+    except InfeasibleError:
+        return None
+    p = GovernorParams(**t["settings"])
+    d = describe(problem, p, problem.exact([p])[0])
+    d["std_bound_pct"] = 100.0
+    d["role"] = "the default's std (tune)"
+    return d
+
+
+def _exact_points(problem: Problem, theta, eps2, snapped, extra=()) -> tuple:
     """(kept, dropped): the points simulated exactly; those that break a constraint or are
     dominated by another found are dropped, each saying why."""
     sp = problem.space
@@ -274,7 +328,8 @@ def _exact_points(problem: Problem, theta, eps2, snapped) -> tuple:
         d["role"] = "min std" if i == 0 else ("std bound at a paper setting's or the default's"
                                               if snapped[i] else "std bound")
         points.append(d)
-    rel = np.array([problem.relative(e) for e in pts_e])
+    points += list(extra)
+    rel = np.array([problem.relative(p) for p in points])
     feas = np.array([p["feasible"] for p in points])
     nd = np.zeros(len(points), bool)
     if feas.any():
@@ -336,10 +391,12 @@ def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
     r2 = optimise(problem, u2, Spec(a_w, a_s, eps2, np.full(n, np.inf)), iterations=it2,
                   lr=0.04, lr_end=0.003, temperatures=(t_mid, t1), final_values=False,
                   desc="front, phase 2")
-    kept, dropped = _exact_points(problem, r2.theta, eps2, snapped)
+    theta, bias = _correct_bias(problem, r2, eps2, it2, t1)
+    tp = _tune_point(problem, start)
+    kept, dropped = _exact_points(problem, theta, eps2, snapped, [] if tp is None else [tp])
     cost = {k: problem.counts[k] - counts_before.get(k, 0) for k in problem.counts}
     return dict(points=kept, dropped=dropped, std_range_pct=[100 * s_lo, 100 * s_hi],
-                phase1=dict(iterations=it1, proxy_front_rel=f1.tolist()),
+                phase1=dict(iterations=it1, proxy_front_rel=f1.tolist()), proxy_bias=bias,
                 iterations=iterations, cost=cost, time_s=time.time() - t_begin, default=ref)
 
 
@@ -487,7 +544,7 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
     fr["cost"]["exact_simulations"] += 1
     ref = problem.reference()
     res = dict(points=fr["points"], dropped=fr["dropped"], std_range_pct=fr["std_range_pct"],
-               phase1=fr["phase1"],
+               phase1=fr["phase1"], proxy_bias=fr["proxy_bias"],
                default=ref, paper=paper_pts, params=list(problem.space.names),
                bounds=problem.space.as_dict(), constraints=problem.constraints.as_dict(),
                fcr=problem.constraints.fcr, proxy=problem.proxy_info(), cost=fr["cost"],

@@ -116,8 +116,8 @@ def small():
 def test_front_points_are_feasible_non_dominated_and_exact(small):
     df, pr, res = small
     pts = res["points"]
-    assert 2 <= len(pts) <= 4
-    assert len(pts) + len(res["dropped"]) == 4
+    assert 2 <= len(pts) <= 5
+    assert len(pts) + len(res["dropped"]) == 4 + 1  # 4 points and tune's at the default's std
     xy = np.array([[p["distance_pu"], p["freq_std_hz"]] for p in pts])
     assert PT.nondominated(xy).all()
     assert all(p["feasible"] and p["stable"] for p in pts)
@@ -142,6 +142,23 @@ def test_front_spans_the_range_and_reaches_below_the_defaults_std(small):
     assert min(p["freq_std_pct"] for p in res["points"]) < 100
     c = res["chosen"]
     assert c is not None and c["freq_std_hz"] <= res["default"]["freq_std_hz"]
+
+
+def test_the_front_has_tunes_point_at_the_defaults_std_and_chooses_like_tune(small):
+    """``chosen`` (least travel at the default's std or better) agrees with ``tune
+    --max-freq-std default`` on the same problem within 1 % of travel, and the front has a
+    point within 1 % below the default's std."""
+    df, pr, res = small
+    ref = res["default"]
+    t = T.tune(df, problem=pr, max_freq_std="default")
+    c = res["chosen"]
+    assert abs(c["distance_pu"] / t["distance_pu"] - 1) <= 0.01
+    assert c["freq_std_hz"] <= ref["freq_std_hz"] * (1 + 1e-9)
+    assert any(0.99 <= p["freq_std_hz"] / ref["freq_std_hz"] <= 1 + 1e-9 for p in res["points"])
+    # the proxy's bias is reported for every phase-2 point, as exact minus proxy std
+    b = res["proxy_bias"]
+    assert len(b["std_rel"]) == len(res["points"]) + len(res["dropped"]) - 1
+    assert all(math.isfinite(x) for x in b["std_rel"] + b["wear_rel"])
 
 
 def test_paper_points_are_marked_and_compared(small):
