@@ -301,11 +301,18 @@ def _correct_bias(problem: Problem, r2, eps2, iterations: int, temperature: floa
     return theta, report
 
 
-def _tune_point(problem: Problem, start: GovernorParams) -> Optional[dict]:
+TUNE_ITERATIONS_PER_FRONT = 40 / 30
+"""The front's point at the default's std gets this many ``tune`` iterations per front
+iteration: at the front's default 30, tune's default 40 (the same run as ``govjax tune
+--max-freq-std default``)."""
+
+
+def _tune_point(problem: Problem, start: GovernorParams, iterations: int) -> Optional[dict]:
     """The front's point at the default's std: ``tune``'s least-wear setting with the std at
     most the default's (None when ``tune`` finds none, e.g. under FCR constraints)."""
     try:
-        t = tune(None, problem=problem, start=start, max_freq_std="default")
+        t = tune(None, problem=problem, start=start, max_freq_std="default",
+                 iterations=max(1, round(TUNE_ITERATIONS_PER_FRONT * iterations)))
     except InfeasibleError:
         return None
     p = GovernorParams(**t["settings"])
@@ -392,7 +399,7 @@ def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
                   lr=0.04, lr_end=0.003, temperatures=(t_mid, t1), final_values=False,
                   desc="front, phase 2")
     theta, bias = _correct_bias(problem, r2, eps2, it2, t1)
-    tp = _tune_point(problem, start)
+    tp = _tune_point(problem, start, iterations)
     kept, dropped = _exact_points(problem, theta, eps2, snapped, [] if tp is None else [tp])
     cost = {k: problem.counts[k] - counts_before.get(k, 0) for k in problem.counts}
     return dict(points=kept, dropped=dropped, std_range_pct=[100 * s_lo, 100 * s_hi],

@@ -146,11 +146,13 @@ def test_front_spans_the_range_and_reaches_below_the_defaults_std(small):
 
 def test_the_front_has_tunes_point_at_the_defaults_std_and_chooses_like_tune(small):
     """``chosen`` (least travel at the default's std or better) agrees with ``tune
-    --max-freq-std default`` on the same problem within 1 % of travel, and the front has a
-    point within 1 % below the default's std."""
+    --max-freq-std default`` on the same problem within 1 % of travel (at the front's 30
+    iterations with tune's default 40; here 10 and 13), and the front has a point within 1 %
+    below the default's std."""
     df, pr, res = small
     ref = res["default"]
-    t = T.tune(df, problem=pr, max_freq_std="default")
+    t = T.tune(df, problem=pr, max_freq_std="default",
+               iterations=round(PT.TUNE_ITERATIONS_PER_FRONT * 10))  # the front's 10
     c = res["chosen"]
     assert abs(c["distance_pu"] / t["distance_pu"] - 1) <= 0.01
     assert c["freq_std_hz"] <= ref["freq_std_hz"] * (1 + 1e-9)

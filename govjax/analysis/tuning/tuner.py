@@ -191,18 +191,24 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
     target = Spec.make(len(u), a_w=1.0 if minimise_wear else 0.0,
                        a_s=0.0 if minimise_wear else 1.0, eps_s=eps_s, eps_w=eps_w)
     rounds_log = []
-    best = None
-    for rnd in range(max(1, rounds)):
-        res = optimise(problem, u, target, iterations=iterations if rnd == 0 else
-                       max(10, iterations // 2), lr=0.1 if rnd == 0 else 0.03,
-                       desc=f"tune round {rnd + 1}")
-        best, target = _judge_round(problem, res, target, rnd, eps_s, eps_w, minimise_wear, best,
-                                    rounds_log)
-        if best is not None:
-            break
-        u = res.u
+    best = _rounds(problem, u, target, range(max(1, rounds)), iterations, eps_s, eps_w,
+                   minimise_wear, rounds_log)
     if best is None:
-        _raise_infeasible(problem, start, minimise_wear, eps_s, eps_w, rounds_log)
+        # the rounds did not reach the constraints' feasible set within the bound (e.g. FCR
+        # checks far from the start): search the best reachable value of the bounded quantity
+        # under the constraints, and when it meets the bound, minimise again from there
+        reach = _best_reachable(problem, start, minimise_wear)
+        if _meets(problem, reach, eps_s, eps_w):
+            u = reach[4]
+            target = Spec.make(len(u), a_w=target.a_w[0], a_s=target.a_s[0], eps_s=eps_s,
+                               eps_w=eps_w)
+            best = _rounds(problem, u, target, range(max(1, rounds), 2 * max(1, rounds)),
+                           iterations, eps_s, eps_w, minimise_wear, rounds_log)
+            if best is None:  # the reachable point itself meets everything
+                best = (problem.relative(reach[1])[0 if minimise_wear else 1], reach[0],
+                        reach[1])
+    if best is None:
+        _raise_infeasible(problem, start, minimise_wear, eps_s, eps_w, rounds_log, reach)
     _, p, ex = best
     described = describe(problem, p, ex)
     _refuse_failed_fcr(problem, p, ex, described, rounds_log)
@@ -267,19 +273,54 @@ def _infeasible_message(problem: Problem, start, p, ex, cons, minimise_wear, eps
     return msg
 
 
-def _raise_infeasible(problem: Problem, start, minimise_wear, eps_s, eps_w, rounds_log):
-    """Say why no setting met the bound, and the best reachable value of the bounded quantity."""
+def _rounds(problem: Problem, u, target: Spec, rounds, iterations: int, eps_s, eps_w,
+            minimise_wear: bool, rounds_log: list):
+    """Optimise and judge exactly, round after round (each moving the proxy's target by its
+    bias), until a round gives a setting within the bound and the constraints (returned as
+    (score, setting, exact figures)); None when none did."""
+    best = None
+    for rnd in rounds:
+        first = rnd == rounds[0]
+        res = optimise(problem, u, target, iterations=iterations if first else
+                       max(10, iterations // 2), lr=0.1 if first else 0.03,
+                       desc=f"tune round {rnd + 1}")
+        best, target = _judge_round(problem, res, target, rnd, eps_s, eps_w, minimise_wear, best,
+                                    rounds_log)
+        if best is not None:
+            return best
+        u = res.u
+    return None
+
+
+def _best_reachable(problem: Problem, start, minimise_wear: bool) -> tuple:
+    """(setting, exact figures, constraints, feasible, box coordinates of both members): the
+    least value of the bounded quantity under the constraints, from the start and the middle
+    of the box."""
     sp = problem.space
     spec = Spec.make(2, a_w=1e-3 if minimise_wear else 1.0, a_s=1.0 if minimise_wear else 0.0)
     u0 = np.stack([sp.u_of_theta(sp.theta_of(start)), sp.centre()])
     res = optimise(problem, u0, spec, iterations=30, desc="best reachable")
     cands = [sp.settings(t) for t in res.theta]
     exs = problem.exact(cands)
+    cons = [check_constraints(p, problem.constraints, problem.mech, problem.grid,
+                              simulated_fcr=False) for p in cands]
     key = "freq_std_hz" if minimise_wear else "distance_pu"
-    i = int(np.argmin([e[key] for e in exs]))
-    p, ex = cands[i], exs[i]
-    cons = check_constraints(p, problem.constraints, problem.mech, problem.grid,
-                             simulated_fcr=False)
+    # a member within the constraints first, then the least value
+    i = min(range(len(cands)), key=lambda j: (not cons[j]["feasible"], exs[j][key]))
+    order = [i] + [j for j in range(len(cands)) if j != i]
+    return cands[i], exs[i], cons[i], cons[i]["feasible"], res.u[order]
+
+
+def _meets(problem: Problem, reach: tuple, eps_s, eps_w) -> bool:
+    w, s_ = problem.relative(reach[1])
+    return bool(reach[3] and s_ <= eps_s * (1 + 1e-9) and w <= eps_w * (1 + 1e-9))
+
+
+def _raise_infeasible(problem: Problem, start, minimise_wear, eps_s, eps_w, rounds_log,
+                      reach=None):
+    """Say why no setting met the bound, and the best reachable value of the bounded quantity."""
+    p, ex, cons, _, _ = reach if reach is not None else _best_reachable(problem, start,
+                                                                         minimise_wear)
     err = InfeasibleError(_infeasible_message(problem, start, p, ex, cons, minimise_wear, eps_s,
                                               eps_w))
     err.best = dict(settings=p._asdict(), **ex, constraints=cons)
