@@ -83,6 +83,12 @@ def test_a_delay_beyond_the_buffer_is_refused_and_a_longer_buffer_takes_it(hour)
     assert r.distance_pu == pytest.approx(ref["distance_pu"], rel=1e-9)
 
 
+@pytest.fixture(scope="module")
+def twenty_min(hour):
+    """The first 20 minutes of ``hour``: enough for the derivatives' checks (relative ones)."""
+    return hour[:1201]
+
+
 def _fd(hour, name, base_mech, base_grid, temperature, mode, study=None):
     study = STUDY if study is None else study
     cfg = make_config(1.0, Numerics(), mode)
@@ -100,13 +106,14 @@ def _fd(hour, name, base_mech, base_grid, temperature, mode, study=None):
             for o in ("distance_pu", "freq_std_hz")}
 
 
-def test_gradients_wrt_the_constants_match_central_differences(hour):
-    """Smooth mode, T = 1e-6, an hour, relative step 1e-6, 1e-4 relative (as for the settings),
+def test_gradients_wrt_the_constants_match_central_differences(twenty_min):
+    """Smooth mode, T = 1e-6, 20 minutes, relative step 1e-6, 1e-4 relative (as for the settings),
     at Table 1-2's constants. The grid's constants do not reach the open-loop GVO: d distance /
     d (tw, k, m, d) is 0. (At a wider backlash, 0.0006 pu with Ty 0.4 s, the smooth play's C1
     corners make the central differences of freq_std in Ty depend on the step: 1.5 % apart at
     steps of 4e-7 and 4e-6 s, the latter within 1.4e-4 of the derivative.)"""
     T = 1e-6
+    hour = twenty_min
     g = gradients(hour, STUDY, temperature=T, wrt=CONSTANTS, outputs=("distance_pu",
                                                                        "freq_std_hz"))
     assert set(g["units"]["freq_std_hz"]) == set(CONSTANTS)
@@ -119,9 +126,10 @@ def test_gradients_wrt_the_constants_match_central_differences(hour):
             assert g["grad"][o][k] == pytest.approx(fd[o], rel=1e-4), (o, k)
 
 
-def test_exact_mode_gradients_wrt_the_lag_and_the_inertia(hour):
+def test_exact_mode_gradients_wrt_the_lag_and_the_inertia(twenty_min):
     """ty and m act smoothly even in exact mode: the exact model's derivative (no backlash
-    here, which switches at instants that move with them)."""
+    here, which switches at instants that move with them); 20 minutes."""
+    hour = twenty_min
     mech = Mechanics(by=0.0)
     g = gradients(hour, STUDY, mode="exact", wrt=("ty", "m"), mech=mech,
                   outputs=("distance_pu", "freq_std_hz"))
