@@ -24,9 +24,12 @@ def hour():
     (dict(kp=5.0, ki=10 / 12, dead_zone=0.0001), "hold", 1e-4),
     (dict(kp=2.0, ki=10 / 12, floating_dead_zone=0.0004, tf=2.0), "linear", 1e-4),
 ])
-def test_scan_matches_plain_python_loop_on_an_hour(hour, settings, interp, threshold):
-    ref = simulate_reference(hour, interp=interp, threshold=threshold, **settings)
-    got = simulate(hour, GovernorParams(**settings),
+def test_scan_matches_plain_python_loop(hour, settings, interp, threshold):
+    """On 20 minutes (the plain loop is slow; every block and the movement counter are
+    exercised within minutes)."""
+    df = hour[:1201]
+    ref = simulate_reference(df, interp=interp, threshold=threshold, **settings)
+    got = simulate(df, GovernorParams(**settings),
                    numerics=Numerics(input_interp=interp, threshold=threshold))
     for k in ("distance_pu", "freq_mean_offset_hz", "freq_std_hz"):
         assert getattr(got, k) == pytest.approx(ref[k], rel=1e-9), k

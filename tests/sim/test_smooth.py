@@ -102,8 +102,10 @@ def test_movement_gradient_matches_finite_differences_at_a_warmer_temperature(ho
 
 
 def test_forward_and_reverse_mode_agree(hour):
-    a = gradients(hour, ALL_ON, method="forward")
-    b = gradients(hour, ALL_ON, method="reverse")
+    """On 20 minutes: the two modes differentiate the same computation, at any length."""
+    df = hour[:1201]
+    a = gradients(df, ALL_ON, method="forward")
+    b = gradients(df, ALL_ON, method="reverse")
     for o in a["grad"]:
         for k in a["grad"][o]:
             assert b["grad"][o][k] == pytest.approx(a["grad"][o][k], rel=1e-8, abs=1e-300), (o, k)
