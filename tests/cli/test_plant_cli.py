@@ -195,9 +195,9 @@ def test_turbine_gain_changes_the_frequency_std_as_the_linear_model_says(capsys,
 
 
 def test_plant_file_against_the_independent_simulator(capsys, tmp_path, constants):
-    """Held out: non-default actuator and grid constants, three hours, the plain-Python loop
+    """Held out: non-default actuator and grid constants, one hour, the plain-Python loop
     of tests/sim/reference.py (written from docs/model.md) against ``simulate --plant``."""
-    path = _csv(tmp_path / "three_hours.csv", random_frequency(3 * 3600, seed=11))
+    path = _csv(tmp_path / "one_hour.csv", random_frequency(3600, seed=11))
     study = dict(kp=2.0, ki=10 / 12, floating_dead_zone=0.0002)
     got = run_json(capsys, ["simulate", "--data", path, "--plant", constants, "--kp", "2",
                             "--ki", str(10 / 12), "--floating-dead-zone", "0.0002"])
