@@ -358,7 +358,8 @@ def _exact_points(problem: Problem, theta, eps2, snapped, extra=()) -> tuple:
 
 def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
           std_max_rel: Optional[float] = None, paper_points: Optional[list] = None,
-          start: GovernorParams = GovernorParams(), snap_to_paper: bool = True) -> dict:
+          start: GovernorParams = GovernorParams(), snap_to_paper: bool = True,
+          tune_point: bool = True) -> dict:
     """Trace the front (see the module docstring): all ``n_points`` settings optimised at once.
 
     Phase 1 (half the iterations): point 0 minimises the std (a 1e-3 weight on the wear breaks
@@ -399,7 +400,7 @@ def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
                   lr=0.04, lr_end=0.003, temperatures=(t_mid, t1), final_values=False,
                   desc="front, phase 2")
     theta, bias = _correct_bias(problem, r2, eps2, it2, t1)
-    tp = _tune_point(problem, start, iterations)
+    tp = _tune_point(problem, start, iterations) if tune_point else None
     kept, dropped = _exact_points(problem, theta, eps2, snapped, [] if tp is None else [tp])
     cost = {k: problem.counts[k] - counts_before.get(k, 0) for k in problem.counts}
     return dict(points=kept, dropped=dropped, std_range_pct=[100 * s_lo, 100 * s_hi],
@@ -533,8 +534,10 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
            n_points: int = 12, iterations: int = 30, numerics=None, proxy: Proxy = Proxy(),
            constraints: Constraints = Constraints(), baselines: Sequence[str] = (),
            std_max_rel: Optional[float] = None, seed: int = 0, progress: bool = False,
-           problem: Optional[Problem] = None, start: GovernorParams = GovernorParams()) -> dict:
-    """Front, paper points, comparison and (optionally) baselines in one result dict."""
+           problem: Optional[Problem] = None, start: GovernorParams = GovernorParams(),
+           tune_point: bool = True) -> dict:
+    """Front, paper points, comparison and (optionally) baselines in one result dict
+    (``tune_point``: add ``tune``'s point at the default's std, see the module docstring)."""
     t0 = time.time()
     if problem is None:
         problem = Problem(df, interval_s=interval_s, numerics=numerics or Numerics(),
@@ -545,7 +548,7 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
     paper_pts = evaluate_paper(problem, problem.constraints.fcr)
     t_paper = time.time() - t_paper
     fr = front(problem, n_points, iterations=iterations, std_max_rel=std_max_rel,
-               paper_points=paper_pts, start=start)
+               paper_points=paper_pts, start=start, tune_point=tune_point)
     # the default's simulation is part of the front's budget (its normalisation)
     fr["cost"]["full_simulation_equivalents"] += 1
     fr["cost"]["exact_simulations"] += 1
@@ -577,7 +580,7 @@ def report_front(record, quick: bool = False, progress: bool = False, plant=None
     ``distance_pu``, ``freq_std_hz``, ``settings`` and ``label``).
 
     The longest segment of a segmented record is used. ``quick``: its first 6 h, dt 0.05 s, a
-    3-point front (a first look, seconds); otherwise the default 12-point front with the default
+    3-point front without tune's point at the default's std (a first look, seconds); otherwise the default 12-point front with the default
     numerics (minutes on a week). ``plant`` (``model.plant.Plant``; default Tables 1-2): the
     constants and the in-service settings the front is simulated with."""
     from ..model.plant import DEFAULT_PLANT, simulation_kwargs
@@ -595,6 +598,7 @@ def report_front(record, quick: bool = False, progress: bool = False, plant=None
     problem = Problem(df, interval_s=rec.interval_s, numerics=numerics, proxy=proxy,
                       progress=progress,
                       **simulation_kwargs(DEFAULT_PLANT if plant is None else plant))
-    res = pareto(df, n_points=n_points, iterations=iterations, problem=problem)
+    res = pareto(df, n_points=n_points, iterations=iterations, problem=problem,
+                 tune_point=not quick)
     return [dict(distance_pu=p["distance_pu"], freq_std_hz=p["freq_std_hz"],
                  settings=p["settings"], label=str(i + 1)) for i, p in enumerate(res["points"])]
