@@ -42,7 +42,9 @@ def run(args):
             fh.write(md)
         with open(stem + ".json", "w") as fh:
             json.dump(jsonable(res), fh, indent=2)
-        table_chart(res, stem + ".png")
+        from ..report.text import period_text
+
+        table_chart(res, stem + ".png", period=period_text(rec.start, rec.duration_s))
         res["files"] = [stem + ".md", stem + ".json", stem + ".png"]
     emit(args, res, md + (f"\nwrote {', '.join(res['files'])}" if args.out else ""))
     return res

@@ -29,9 +29,14 @@ def run(args):
     period = data.dominant_period_s(df * 50.0, rec.interval_s)
     res = dict(dominant_period_s=period, dominant_frequency_hz=1.0 / period, data=info)
     if args.out:
-        plots.spectrum(f, a, period, args.out, title=info["source"])
+        from ..report.text import period_text
+
+        plots.spectrum(f, a, period, args.out, title=info["source"],
+                       period=period_text(rec.start, rec.duration_s)
+                       + (" (the longest segment)" if full is not rec else ""))
         res["files"] = [args.out]
-    res["peaks"] = [dict(frequency_hz=float(fi), period_s=float(1 / fi), amplitude_hz=float(ai))
+    res["peaks"] = [dict(frequency_hz=float(fi), period_s=float(1 / fi), amplitude_hz=float(ai),
+                         possible_sampling_artefact=plots.artefact_period(1 / fi) is not None)
                     for fi, ai in data.spectrum_peaks(f, a, n=5)]
     emit(args, res, f"dominant period {period:.1f} s ({1 / period:.4f} Hz)"
          + (f"; wrote {args.out}" if args.out else ""))

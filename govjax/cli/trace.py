@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..report.text import settings_text
+from ..report.text import period_text, settings_text
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_info, prepared_input, settings_from)
 from ..model.plant import simulation_kwargs
@@ -42,7 +42,12 @@ def run(args):
                window=dict(start_s=args.at, duration_s=args.duration),
                plant=plant_dict(plant))
     if args.out:
-        plots.trace(tr, args.out, title=f"{info['source']}; {settings_text(p)}")
+        import datetime as dt
+
+        t0 = None if rec.start is None else rec.start + dt.timedelta(seconds=float(at))
+        plots.trace(tr, args.out, start=rec.start,
+                    title=f"{info['source']}; {settings_text(p)}\ndata: "
+                          f"{period_text(t0, args.duration)}")
         res["files"] = [args.out]
     if args.csv:
         import pandas as pd

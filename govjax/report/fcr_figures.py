@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from ..analysis import fcr
+from .text import settings_text
 
 C_SIM = "tab:blue"
 C_LIN = "tab:orange"
@@ -21,15 +22,9 @@ C_LIM = "tab:red"
 
 
 def _settings_text(rep) -> str:
-    p = rep.params
-    s = f"Kp {float(p.kp):g}, Ki {float(p.ki):.3f}, bp {float(p.bp):g}"
-    if float(p.tf):
-        s += f", Tf {float(p.tf):g} s"
-    if float(p.dead_zone):
-        s += f", dead zone {float(p.dead_zone):g} pu"
-    if float(p.floating_dead_zone):
-        s += f", floating dead zone {float(p.floating_dead_zone):g} pu"
-    return s + f"; By {rep.mech.by:g} pu, Tw {getattr(rep.turbine, 'tw', float('nan')):g} s"
+    """The settings (the one formatter, ``text.settings_text``) and the plant's B_y and T_w."""
+    return (settings_text(rep.params)
+            + f"; By {rep.mech.by:g} pu, Tw {getattr(rep.turbine, 'tw', float('nan')):g} s")
 
 
 def _verdict(rep, rid, basis):

@@ -26,9 +26,42 @@ def save(fig, path, dpi: int = 110):
     return path
 
 
-def spectrum(freq_hz, amplitude, dominant_period_s, path, title="", band_s=(10.0, 200.0)):
+ARTEFACT_PERIODS_S = (60.0, 180.0, 300.0)
+"""Periods [s] at which a peak may come from the publisher's sampling (whole minutes of
+resampling or averaging) rather than from the grid."""
+
+
+def artefact_period(period_s: float, rel: float = 0.01) -> Optional[float]:
+    """The period of ``ARTEFACT_PERIODS_S`` within ``rel`` of ``period_s``, else None."""
+    for p in ARTEFACT_PERIODS_S:
+        if abs(period_s - p) <= rel * p:
+            return p
+    return None
+
+
+def _flag_artefacts(ax, f, a) -> list:
+    """Mark the spectrum's peaks at exactly 60, 180, 300 s (a local maximum within 1 % of the
+    period standing out of its neighbourhood) as possible sampling artefacts; returns them."""
+    got = []
+    for p in ARTEFACT_PERIODS_S:
+        near = np.abs(1.0 / f - p) <= 0.01 * p
+        ring = (f > 0.8 / p) & (f < 1.25 / p)
+        if near.any() and ring.sum() > near.sum() + 4 and \
+                a[near].max() > 3.0 * np.median(a[ring & ~near]):
+            got.append(p)
+            ax.axvline(1.0 / p, color="#7f7f7f", ls=":", lw=1.2)
+            ax.annotate(f"{p:.0f} s: possible sampling\nartefact of the publisher",
+                        xy=(1.0 / p, a[near].max()), xytext=(4, 10), textcoords="offset points",
+                        fontsize=7, color="#555555")
+    return got
+
+
+def spectrum(freq_hz, amplitude, dominant_period_s, path, title="", band_s=(10.0, 200.0),
+             period: str = ""):
     """Single-sided amplitude spectrum (paper Figure 9): the whole spectrum on log axes, and
-    the band where the dominant period is sought, with the peak marked."""
+    the band where the dominant period is sought, with the peak marked; peaks at exactly 60,
+    180, 300 s flagged as possible sampling artefacts of the publisher. ``period``: the data
+    period used, for the title."""
     plt = pyplot()
     fig, (ax, az) = plt.subplots(1, 2, figsize=(13, 4.8), gridspec_kw=dict(width_ratios=[1.3, 1]))
     keep = freq_hz > 0
@@ -38,47 +71,81 @@ def spectrum(freq_hz, amplitude, dominant_period_s, path, title="", band_s=(10.0
     ax.loglog(f, a, lw=0.5, color="#1f77b4")
     ax.axvspan(lo, hi, color="#ffdd99", alpha=0.4, label=f"band {band_s[0]:g}-{band_s[1]:g} s")
     ax.axvline(f_dom, color="#d62728", ls="--", lw=1, label=f"dominant {dominant_period_s:.1f} s")
+    _flag_artefacts(ax, f, a)
     ax.set_xlabel("frequency of the variation [Hz]")
     ax.set_ylabel("amplitude [mHz]")
     ax.set_title("whole record", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="lower left")
     ax.grid(alpha=0.3, which="both")
     inb = (f >= lo * 0.8) & (f <= hi * 1.2)
-    az.plot(f[inb], a[inb], lw=0.6, color="#1f77b4")
+    az.semilogx(f[inb], a[inb], lw=0.6, color="#1f77b4")
+    k = int(np.argmin(np.abs(f - f_dom)))
+    az.plot([f[k]], [a[k]], "o", color="#d62728", ms=7, mfc="none", mew=1.5)
     az.axvline(f_dom, color="#d62728", ls="--", lw=1)
-    az.annotate(f"{dominant_period_s:.1f} s ({f_dom:.4f} Hz)", xy=(f_dom, a[inb].max() * 0.95),
-                xytext=(6, 0), textcoords="offset points", color="#d62728")
+    az.set_ylim(0, max(a[inb].max(), a[k]) * 1.25)
+    right = np.log(f_dom / f[inb].min()) > 0.6 * np.log(f[inb].max() / f[inb].min())
+    az.annotate(f"dominant {dominant_period_s:.1f} s ({f_dom:.4f} Hz)", xy=(f[k], a[k]),
+                xytext=(-8 if right else 8, 6), textcoords="offset points", color="#d62728",
+                ha="right" if right else "left")
+    _flag_artefacts(az, f[inb], a[inb])
     az.set_xlabel("frequency of the variation [Hz]")
+    az.set_ylabel("amplitude [mHz]")
     az.set_title(f"periods {band_s[0]:g}-{band_s[1]:g} s", fontsize=10)
     az.grid(alpha=0.3)
-    fig.suptitle("Single-sided amplitude spectrum of the grid frequency" + (f": {title}" if title else ""),
-                 fontsize=10)
+    import textwrap
+
+    head = "Single-sided amplitude spectrum of the grid frequency" + (f": {title}" if title else "")
+    fig.suptitle(textwrap.shorten(head, 170, placeholder=" ...")
+                 + (f"\ndata: {period}" if period else ""), fontsize=10)
     return save(fig, path)
 
 
-def trace(tr: dict, path, title=""):
-    """Frequency (measured and closed loop), GVO and load disturbance over a window."""
+def _legend_above(ax, ncol: int = 3):
+    """A legend above the axes, clear of the data."""
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=ncol, fontsize=8, frameon=False,
+              borderaxespad=0.2)
+
+
+def trace(tr: dict, path, title="", start=None):
+    """Frequency deviation (measured and closed loop) [mHz], GVO [% of stroke] and load
+    disturbance [pu] over a window; on clock time where ``start`` (the record's first sample,
+    a datetime) is given, else in minutes or seconds from the window's start."""
     plt = pyplot()
-    t = tr["t_s"] - tr["t_s"][0]
-    unit, scale = ("min", 60.0) if t[-1] > 600 else ("s", 1.0)
+    t = np.asarray(tr["t_s"], float)
+    if start is not None:
+        import pandas as pd
+
+        t0 = pd.Timestamp(start)
+        tz = t0.tzname() or ""
+        x = pd.DatetimeIndex(t0 + pd.to_timedelta(t, unit="s"))
+        x = (x.tz_localize(None) if x.tz is not None else x).to_pydatetime()
+        xlabel = f"clock time{' [' + tz + ']' if tz else ''}"
+    else:
+        t = t - t[0]
+        unit, scale = ("min", 60.0) if t[-1] > 600 else ("s", 1.0)
+        x, xlabel = t / scale, f"time from {tr['t_s'][0]:.0f} s [{unit}]"
     fig, axes = plt.subplots(3, 1, figsize=(11, 8), sharex=True)
     ax = axes[0]
-    ax.plot(t / scale, tr["f_meas_hz"], lw=0.8, color="#555555", label="measured (input)")
-    ax.plot(t / scale, tr["f_cl_hz"], lw=0.8, color="#1f77b4", label="closed loop, these settings")
-    ax.axhline(50, color="k", lw=0.5)
-    ax.set_ylabel("frequency [Hz]")
-    ax.legend(loc="upper right", fontsize=8)
+    ax.plot(x, (np.asarray(tr["f_meas_hz"]) - 50) * 1000, lw=0.8, color="#555555",
+            label="measured (input)")
+    ax.plot(x, (np.asarray(tr["f_cl_hz"]) - 50) * 1000, lw=0.8, color="#1f77b4",
+            label="closed loop, these settings")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_ylabel("frequency - 50 Hz [mHz]")
+    _legend_above(ax)
     ax = axes[1]
-    ax.plot(t / scale, tr["y_ref"] * 100, lw=0.8, color="#999999", label="defaults (Table 1)")
-    ax.plot(t / scale, tr["y_open"] * 100, lw=0.8, color="#d62728", label="these settings")
-    ax.set_ylabel("GVO deviation [% stroke]")
-    ax.legend(loc="upper right", fontsize=8)
+    ax.plot(x, tr["y_ref"] * 100, lw=0.8, color="#999999", label="defaults (Table 1)")
+    ax.plot(x, tr["y_open"] * 100, lw=0.8, color="#d62728", label="these settings")
+    ax.set_ylabel("GVO deviation [% of stroke]")
+    _legend_above(ax)
     ax = axes[2]
-    ax.plot(t / scale, tr["dpl"], lw=0.6, color="#2ca02c")
+    ax.plot(x, tr["dpl"], lw=0.6, color="#2ca02c")
     ax.set_ylabel("load disturbance dP_L [pu]")
-    ax.set_xlabel(f"time from {tr['t_s'][0]:.0f} s [{unit}]")
+    ax.set_xlabel(xlabel)
     for a in axes:
         a.grid(alpha=0.3)
+    if start is not None:
+        fig.autofmt_xdate()
     fig.suptitle(title, fontsize=10)
     return save(fig, path)
 
@@ -95,10 +162,12 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
         result = dict(points=list(result))
     plt = pyplot()
 
-    fig, ax = plt.subplots(figsize=(10, 6.5))
+    fig, ax = plt.subplots(figsize=(13, 6.5))
     for name, b in (result.get("baselines") or {}).items():
-        allp = np.array([[e["distance_pu"], e["freq_std_hz"]] for e in b["all_points"]]).reshape(-1, 2)
-        fr = np.array(sorted([[p["distance_pu"], p["freq_std_hz"]] for p in b["front"]])).reshape(-1, 2)
+        allp = np.array([[e["distance_pu"], e["freq_std_hz"] * 1e3]
+                         for e in b["all_points"]]).reshape(-1, 2)
+        fr = np.array(sorted([[p["distance_pu"], p["freq_std_hz"] * 1e3]
+                              for p in b["front"]])).reshape(-1, 2)
         color = "tab:gray" if "random" in name else "tab:purple"
         ax.scatter(allp[:, 0], allp[:, 1], s=6, color=color, alpha=0.25, zorder=1)
         if len(fr):
@@ -106,20 +175,19 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
                     label=f"{b['method']}: front of {b['simulations']} full simulations "
                           f"(HV {b['hypervolume']:.3f})")
     pts = result["points"]
-    fr = np.array([[float(p["distance_pu"]), float(p["freq_std_hz"])] for p in pts]).reshape(-1, 2)
+    fr = np.array([[float(p["distance_pu"]), float(p["freq_std_hz"]) * 1e3]
+                   for p in pts]).reshape(-1, 2)
     hv = result.get("hypervolume", {}).get("values", {}).get("gradient")
     lab = f"gradient front ({len(pts)} points)"
     if hv is not None:
         lab += f" (HV {hv:.3f})"
     o = np.argsort(fr[:, 0], kind="stable")
     ax.plot(fr[o, 0], fr[o, 1], "-o", color="tab:blue", ms=6, lw=2, zorder=4, label=lab)
-    for i, (p, (x, y)) in enumerate(zip(pts, fr)):
-        ax.annotate(str(p.get("label") or i + 1), (x, y), xytext=(4, 4),
-                    textcoords="offset points", fontsize=8, color="tab:blue", zorder=5)
     fcr_name = result.get("fcr")
-    paper_labels = []
+    paper_labels = [(x, y, str(p.get("label") or i + 1), "tab:blue")
+                    for i, (p, (x, y)) in enumerate(zip(pts, fr))]
     for q in result.get("paper", []):
-        x, y = q["distance_pu"], q["freq_std_hz"]
+        x, y = q["distance_pu"], q["freq_std_hz"] * 1e3
         marker = "*" if q["short"] == "default" else ("s" if q["table"] == 3 else "^")
         color = "black" if q["short"] == "default" else ("tab:red" if q["table"] == 3 else
                                                          "tab:orange")
@@ -130,13 +198,13 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
         paper_labels.append((x, y, txt, color))
     pick = result.get("chosen")
     if pick:
-        ax.scatter([pick["distance_pu"]], [pick["freq_std_hz"]], s=380, facecolors="none",
+        ax.scatter([pick["distance_pu"]], [pick["freq_std_hz"] * 1e3], s=380, facecolors="none",
                    edgecolors="tab:green", linewidths=2.5, zorder=7,
-                   label=f"chosen: least travel at the default's std or better "
+                   label=f"recommended: least travel at the default's std or better "
                          f"({pick['distance_pct'] - 100:+.1f} % distance)")
     d = result.get("default")
     if d:
-        ax.axhline(d["freq_std_hz"], color="black", lw=0.7, ls=":", zorder=0)
+        ax.axhline(d["freq_std_hz"] * 1e3, color="black", lw=0.7, ls=":", zorder=0)
         ax.axvline(d["distance_pu"], color="black", lw=0.7, ls=":", zorder=0)
     from matplotlib.lines import Line2D
 
@@ -149,9 +217,9 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
         extra.append(Line2D([], [], marker="s", color="tab:red", mfc="white", ls="",
                             label=f"hollow: fails {fcr_name} (simulated tests)"))
     ax.legend(handles + extra, labels + [e.get_label() for e in extra], fontsize=8,
-              loc="upper right", framealpha=0.9)
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
     ax.set_xlabel("GV movement distance [strokes]  (governor driven by the measured frequency)")
-    ax.set_ylabel("frequency standard deviation [Hz]  (closed-loop Nordic model)")
+    ax.set_ylabel("frequency standard deviation [mHz]  (closed-loop Nordic model)")
     nu = result.get("numerics")
     ttl = title or "Pareto front: guide-vane travel against frequency quality"
     if nu:
@@ -161,7 +229,7 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
     ax.set_title(ttl, fontsize=10)
     # keep the view on the front and the paper points (baselines' outliers clipped)
     xs = np.concatenate([fr[:, 0], [q["distance_pu"] for q in result.get("paper", [])]])
-    ys = np.concatenate([fr[:, 1], [q["freq_std_hz"] for q in result.get("paper", [])]])
+    ys = np.concatenate([fr[:, 1], [q["freq_std_hz"] * 1e3 for q in result.get("paper", [])]])
     if len(xs):
         dx, dy = xs.max() - xs.min(), ys.max() - ys.min()
         ax.set_xlim(max(0.0, xs.min() - 0.08 * dx), xs.max() + 0.08 * dx)
@@ -253,20 +321,34 @@ def plot_compare(cmp: dict, path, title: str = "") -> str:
     a2.plot(t / sc, np.asarray(tr["y_simulated"]) * 100, lw=0.9, color="#d62728",
             label=f"simulated (movements {cmp['simulated']['amount']}, "
                   f"{cmp['simulated']['distance_pu']:.3f} strokes)")
-    a2.set_ylabel("GVO deviation from its mean [% stroke]")
+    a2.set_ylabel("GVO deviation from its mean [% of stroke]")
     a2.set_xlabel(f"time from {cmp['start'] or 'the start'} [{unit}]")
-    a2.legend(fontsize=8, loc="upper right")
+    _legend_above(a2, ncol=2)
     for a in (a1, a2):
         a.grid(alpha=0.3)
-    fig.suptitle((title + "\n" if title else "") + f"RMS difference "
+    from .text import period_text, settings_text
+
+    fig.suptitle((title + "\n" if title else "") + "settings: "
+                 + (settings_text(cmp["settings"]) if cmp.get("settings") else "-") + "; data: "
+                 + period_text(cmp.get("start"), cmp.get("duration_s", t[-1])) + "\nRMS difference "
                  f"{cmp['rms_difference_pu'] * 100:.3f} % stroke, correlation "
                  f"{cmp['correlation']:.2f}; threshold {cmp['threshold_pu']:g} pu, counted at "
                  f"{cmp['sampling_s']:g} s", fontsize=10)
     return save(fig, path)
 
 
-def table_chart(res: dict, path: str, title: Optional[str] = None) -> str:
-    """Grouped bars: simulated % of the default row against the paper's, for each indicator."""
+def _zoom(ax, values) -> None:
+    """The y axis on the values' range (with 100 %) and a margin: differences of a few % show."""
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)] + [100.0])
+    lo, hi = v.min(), v.max()
+    pad = max(0.15 * (hi - lo), 0.5)
+    ax.set_ylim(lo - pad, hi + pad)
+
+
+def table_chart(res: dict, path: str, title: Optional[str] = None, period: str = "") -> str:
+    """Grouped bars: simulated % of the default row against the paper's, for each indicator;
+    each panel's axis zoomed to its values (not from 0), the legend above the panels.
+    ``period``: the data period used, for the title."""
 
     plt = pyplot()
 
@@ -277,26 +359,36 @@ def table_chart(res: dict, path: str, title: Optional[str] = None) -> str:
               .replace("Linear filter ", "") for r in rows])
     panels = [("distance_pu", "distance_pct", "GV movement distance"),
               ("movements", "movements_pct", "GV movement amount"),
-              ("freq_mean_offset_hz", "mean_offset_pct", "50 - mean frequency"),
+              ("freq_mean_offset_hz", "mean_offset_pct", "50 Hz - mean frequency"),
               ("freq_std_hz", "std_pct", "frequency standard deviation")]
     fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
     x = np.arange(len(rows))
     for ax, (k, pk, label) in zip(axes.flat, panels):
         sim = [r["sim_pct"][k] if r["sim_pct"][k] is not None else np.nan for r in rows]
         pap = [r["paper"][pk] for r in rows]
-        ax.bar(x - 0.2, sim, 0.4, label="govjax (this run)", color="#1f77b4")
-        ax.bar(x + 0.2, pap, 0.4, label="paper", color="#bbbbbb", edgecolor="#555555")
+        bottom = min([v for v in sim + pap if np.isfinite(v)] + [100.0]) - 1e3
+        ax.bar(x - 0.2, np.asarray(sim) - bottom, 0.4, bottom=bottom, label="govjax (this run)",
+               color="#1f77b4")
+        ax.bar(x + 0.2, np.asarray(pap, float) - bottom, 0.4, bottom=bottom, label="paper",
+               color="#bbbbbb", edgecolor="#555555")
         ax.axhline(100, color="k", lw=0.8, ls=":")
-        ax.set_title(label)
-        ax.set_ylabel("% of default row")
+        _zoom(ax, sim + pap)
+        ax.set_title(label, fontsize=10)
+        ax.set_ylabel("% of the default row (axis not from 0)")
         ax.grid(axis="y", alpha=0.3)
     for ax in axes[1]:
         ax.set_xticks(x)
         ax.set_xticklabels(names, rotation=45 if res["table"] == 4 else 0, ha="right"
                            if res["table"] == 4 else "center", fontsize=8)
-    axes[0, 0].legend(loc="lower left", framealpha=0.9)
+    h, lab = axes[0, 0].get_legend_handles_labels()
     n = res["numerics"]
-    fig.suptitle((title or f"Table {res['table']}") + f"  (dt {n['dt_s']} s, input "
-                 f"{res.get('data', {}).get('input_interp_used', n['input_interp'])}, output "
+    fig.suptitle((title or f"Table {res['table']}") + (f"; data: {period}" if period else "")
+                 + f"\n(dt {n['dt_s']} s, input "
+                 f"{str(res.get('data', {}).get('input_interp_used', n['input_interp'])).split(' ')[0]}, output "
                  f"{n['output_step_s']} s, threshold {n['threshold_pu']} pu)", fontsize=10)
-    return save(fig, path)
+    fig.legend(h + [plt.Line2D([], [], color="k", lw=0.8, ls=":")], lab + ["default row (100 %)"],
+               loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=3, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.9))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

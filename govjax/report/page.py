@@ -21,10 +21,7 @@ minutes (Tables 3 and 4 are ~16 simulations of the whole record); a progress bar
 
 from __future__ import annotations
 
-import base64
 import datetime as _dt
-import html
-import json
 import os
 import tempfile
 import time
@@ -44,8 +41,10 @@ from ..paper import reproduce
 from ..sim import drivers as simulator
 from ..data.segments import inputs_for_scan, segments_of
 from . import figures as plots
+from . import interactive, sections, tuned
+from .html_page import html_page
 from .tables import markdown as table_md
-from .text import cell
+from .text import cell, period_text
 
 QUICK_S = 86400.0
 FDZ_SETTING = 0.0002
@@ -62,6 +61,9 @@ class Contents(NamedTuple):
     traces: dict                  # hour-long traces: label, start, distance [strokes], GVO std
     pareto: Optional[dict]        # front for figures.pareto_front, None when there is none
     pareto_note: str              # where the front comes from
+    recommended: Optional[dict]   # the tuner's setting (tuned.recommend), None when not run
+    wear: Optional[dict]          # name -> wear block (tuned.wear_of), None when not counted
+    basis: tuned.Basis            # what the front, the recommended setting and the wear are on
     quick: bool
     used: str                     # input to the simulator, in words
     numerics: simulator.Numerics
@@ -110,22 +112,42 @@ def _busiest_hour(rec, hour_s: float = 3600.0) -> tuple:
     return best[1], best[2]
 
 
-def _pareto_result(pareto, rec, quick, plant) -> tuple:
-    """(front for figures.pareto_front or None, where it comes from): the JSON file
-    ``pareto`` (the output of ``govjax pareto --json``, a dict with ``front``, or a list of
-    points), else the tuner's front of ``rec``."""
+def _tuner_section(rec, c_args, fig_path, figs, charts) -> tuple:
+    """(front, where it comes from, recommended setting, wear, basis); the front's chart and
+    static picture into ``charts``/``figs``."""
+    quick, plant, pareto, recommend, progress, interp = c_args
+    basis = tuned.basis_of(rec, quick, interp)
+    problem = None
     if pareto:
-        with open(pareto) as fh:
-            got = json.load(fh)
-        if isinstance(got, dict) and "points" not in got:
-            got = got.get("front") or []
-        if not isinstance(got, dict):
-            got = dict(points=got)
-        return (got if got["points"] else None), f"from {pareto}"
-    from ..analysis.pareto import report_front
-
-    pts = report_front(rec, quick=quick, plant=plant)
-    return (dict(points=pts) if pts else None), "the tuner's front of this record"
+        front, note = tuned.load_front(pareto), f"from the file {os.path.basename(pareto)}"
+    elif not recommend:
+        front, note = None, "the tuner was left out (--no-tune) and no front file was given"
+    else:
+        front, problem = tuned.front_of(basis, quick, plant, progress)
+        note = f"traced by the tuner on {basis.text}"
+    best = tuned.recommend(basis, problem, quick, plant, progress) if recommend else None
+    wear = None
+    if best and "settings" in best:
+        w0 = tuned.wear_of(basis, plant.settings._asdict(), plant)
+        w1 = tuned.wear_of(basis, best["settings"], plant)
+        wear = None if w0 is None or w1 is None else {"default": w0, "recommended": w1}
+    if front:
+        front["points"] = sorted(front["points"], key=lambda p: p["distance_pu"])
+        for i, p in enumerate(front["points"]):
+            p.setdefault("label", str(i + 1))
+        tuned.add_fcr_verdicts(front, plant)
+        front["chosen"] = None if not best or "settings" not in best else dict(
+            distance_pu=best["distance_pu"], freq_std_hz=best["freq_std_hz"],
+            distance_pct=100 + best["change_pct"]["distance"])
+        figs["pareto"] = plots.pareto_front(front, fig_path("pareto"), title=(
+            "Pareto front: guide-vane travel against frequency quality\n" + note))
+        charts["pareto"] = interactive.chart(interactive.front_figure(
+            front, best, note if pareto else basis.text), "pareto", details=True)
+    if wear:
+        charts["wear_gvo"] = interactive.chart(interactive.histogram_figure(
+            wear, "gvo", f"GV opening: rainflow cycle ranges, on {basis.text}", "% of stroke"),
+            "wear_gvo")
+    return front, note, best, wear, basis
 
 
 def _table_section(t, rec, df_arg, nu, used, progress, fig_path, plant) -> tuple:
@@ -135,7 +157,8 @@ def _table_section(t, rec, df_arg, nu, used, progress, fig_path, plant) -> tuple
     res["data"] = dict(source=rec.source, input_interp_used=used)
     res["numerics"] = dict(res["numerics"], input_interp=used.split(" ")[0])
     return res, plots.table_chart(res, fig_path(f"table{t}"),
-                                  title=f"Table {t}: govjax on this record vs the paper")
+                                  title=f"Table {t}: govjax on this record vs the paper",
+                                  period=period_text(rec.start, rec.duration_s))
 
 
 def _spectrum_section(segs, interp, fig_path, figs) -> tuple:
@@ -146,9 +169,12 @@ def _spectrum_section(segs, interp, fig_path, figs) -> tuple:
     try:
         f, a = _data.amplitude_spectrum(df_l * 50.0, longest.interval_s)
         period = _data.dominant_period_s(df_l * 50.0, longest.interval_s)
-        figs["spectrum"] = plots.spectrum(f, a, period, fig_path("spectrum"),
-                                          title=longest.source)
-        return period, [dict(period_s=1 / fi, amplitude_mhz=ai * 1000)
+        figs["spectrum"] = plots.spectrum(
+            f, a, period, fig_path("spectrum"), title=longest.source,
+            period=period_text(longest.start, longest.duration_s)
+            + (" (the longest segment)" if len(segs) > 1 else ""))
+        return period, [dict(period_s=1 / fi, amplitude_mhz=ai * 1000,
+                             artefact=plots.artefact_period(1 / fi))
                         for fi, ai in _data.spectrum_peaks(f, a, n=5)]
     except DataError as e:
         figs["spectrum_error"] = str(e)
@@ -173,15 +199,16 @@ def _trace_section(rec, interp, fig_path, figs, plant) -> dict:
         when = (str(seg.start + _dt.timedelta(seconds=at)) if seg.start is not None
                 else f"{at:.0f} s")
         figs[key] = plots.trace(tr, fig_path(key), title=f"{lab}; hour from {when} "
-                                f"(largest frequency std); input {used_s.split(' ')[0]}")
+                                f"(largest frequency std); input {used_s.split(' ')[0]}",
+                                start=seg.start)
         yo = tr["y_open"]
         traces[key] = dict(label=lab, start=when, distance_pu=float(np.abs(np.diff(yo)).sum()),
                            gvo_std_pct=float(yo.std() * 100))
     return traces
 
 
-def _contents(rec, fig_path, figs, *, quick, progress, interp, pareto, numerics,
-              tables, plant) -> Contents:
+def _contents(rec, fig_path, figs, charts, *, quick, progress, interp, pareto, numerics,
+              tables, plant, recommend) -> Contents:
     """Every section's results, the figures drawn into ``figs`` (name -> path)."""
     t_begin = time.perf_counter()
     bar = _Progress(4 + len(tables), progress)
@@ -208,37 +235,40 @@ def _contents(rec, fig_path, figs, *, quick, progress, interp, pareto, numerics,
     bar.step("hour-long traces")
     traces = _trace_section(rec, interp, fig_path, figs, plant)
     bar.done()
-    bar.step("Pareto front")
-    front, pareto_note = _pareto_result(pareto, rec, quick, plant)
-    if front:
-        figs["pareto"] = plots.pareto_front(front, fig_path("pareto"), title=(
-            "Pareto front: guide-vane wear against frequency quality\n" + pareto_note))
+    bar.step("Pareto front, recommended setting, wear")
+    front, note, best, wear, basis = _tuner_section(
+        rec, (quick, plant, pareto, recommend, progress, interp), fig_path, figs, charts)
     bar.done()
     bar.close()
-    return Contents(summ, full_summary, table_res, period, peaks, traces, front, pareto_note,
-                    quick, used, nu, time.perf_counter() - t_begin)
+    return Contents(summ, full_summary, table_res, period, peaks, traces, front, note, best,
+                    wear, basis, quick, used, nu, time.perf_counter() - t_begin)
 
 
 def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
                  progress: bool = False, interp: str = "auto", pareto: Optional[str] = None,
-                 numerics=None, tables=(3, 4), plant: Plant = DEFAULT_PLANT) -> dict:
+                 numerics=None, tables=(3, 4), plant: Plant = DEFAULT_PLANT,
+                 recommend: bool = True, command: str = "") -> dict:
     """Write the report for ``rec`` (FrequencyRecord or SegmentedRecord) into ``out_dir``,
     simulated with ``plant``'s constants and in-service settings (default Tables 1-2).
-    Returns a dict with the files written, the summary and the tables (JSON-serialisable)."""
+    ``recommend``: run the tuner for the recommended setting; ``command``: the command line,
+    printed in the header. Returns a dict with the files written, the summary, the tables, the
+    recommended setting (JSON-serialisable)."""
     if fmt not in ("html", "md"):
         raise DataError(f"fmt={fmt!r}: use 'html' or 'md'")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figs: dict[str, str] = {}
+    charts: dict[str, str] = {}
     with tempfile.TemporaryDirectory(prefix="govjax-report-") as tmp:
         def fig_path(name):  # embedded from a temporary folder, or PNG files beside report.md
             return str(Path(tmp) / f"{name}.png" if fmt == "html" else out / f"report_{name}.png")
 
-        c = _contents(rec, fig_path, figs, quick=quick, progress=progress, interp=interp,
-                      pareto=pareto, numerics=numerics, tables=tables, plant=plant)
-        md = _markdown(rec, c, figs, fmt)
+        c = _contents(rec, fig_path, figs, charts, quick=quick, progress=progress,
+                      interp=interp, pareto=pareto, numerics=numerics, tables=tables,
+                      plant=plant, recommend=recommend)
+        md = _markdown(rec, c, figs, fmt, dict(command=command, plant=plant))
         path = out / f"report.{fmt}"
-        path.write_text(_html_page(md, figs) if fmt == "html" else md)
+        path.write_text(html_page(md, figs, charts) if fmt == "html" else md)
     files = [str(path)] + ([] if fmt == "html" else [v for k, v in figs.items()
                                                       if not k.endswith("_error")])
     n_points = len(c.pareto["points"]) if c.pareto else 0
@@ -247,6 +277,7 @@ def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
                                  for k, v in c.tables.items()},
                          dominant_period_s=c.period, traces=c.traces,
                          pareto=dict(points=n_points, note=c.pareto_note),
+                         recommended=c.recommended, wear=c.wear, basis=c.basis.text,
                          plant=plant_dict(plant)))
 
 
@@ -273,16 +304,27 @@ def _data_rows(rec, s, used) -> list:
             ("spikes", "-" if not s.get("spikes") else
              f"{s['spikes'].get('count', 0)} outside {s['spikes'].get('band_hz')} Hz, taken "
              "out"),
-            ("50 - mean", f"{s['mean_offset_hz']:+.3e} Hz"),
-            ("standard deviation", f"{s['std_hz']:.4f} Hz"),
-            ("outside 49.9-50.1 Hz", f"{s['minutes_outside_49_9_50_1']:.1f} min"),
+            ("50 Hz - mean", f"{s['mean_offset_hz'] * 1000:+.4f} mHz"),
+            ("standard deviation", f"{s['std_hz'] * 1000:.2f} mHz"),
+            ("outside 50 +- 100 mHz", f"{s['minutes_outside_49_9_50_1']:.1f} min (the Nordic "
+                                     "frequency-quality indicator)"),
             ("dominant period (10-200 s)", f"{cell(s['dominant_period_s'], '.1f')} s"),
             ("input to the simulator", used)]
 
 
-def _markdown(rec, c: Contents, figs: dict, fmt: str) -> str:
+def _version() -> str:
+    """govjax's version as installed (the package metadata)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("govjax")
+    except metadata.PackageNotFoundError:
+        return "not installed (run from a source tree)"
+
+
+def _markdown(rec, c: Contents, figs: dict, fmt: str, how: dict) -> str:
     """The report as Markdown; figures as ``@@name@@`` placeholders for the HTML page, or
-    as the PNG files' names beside report.md."""
+    as the PNG files' names beside report.md; interactive charts as ``@@html:name@@``."""
     def img(key, alt):
         if key not in figs:
             return f"*({figs.get(key + '_error', 'figure not available')})*"
@@ -290,37 +332,68 @@ def _markdown(rec, c: Contents, figs: dict, fmt: str) -> str:
 
     s, full, nu = c.summary, c.full_summary, c.numerics
     L = ["# govjax report", "",
-         f"Record: **{s['source']}**. Written {_dt.datetime.now(_dt.timezone.utc):%Y-%m-%d %H:%M} "
-         f"UTC in {c.elapsed_s:.0f} s" + (" (quick: the first day only)." if c.quick else "."), ""]
+         f"Written {_dt.datetime.now(_dt.timezone.utc):%Y-%m-%d %H:%M} UTC in "
+         f"{c.elapsed_s:.0f} s" + (" (quick: the first day only)." if c.quick else "."), ""]
+    L += sections.header(s, command=how["command"], version=_version(), numerics=nu,
+                         used=c.used, plant=how["plant"], quick=c.quick, full=full)
     L += ["## 1. The data", ""]
     if c.quick and full is not None and full["span_s"] > QUICK_S:
         L += [f"The whole record spans {full['span_s'] / 86400:.2f} days in "
               f"{full['segments']} segment(s); this quick report uses its first day.", ""]
     L += ["| | |", "|---|---|"] + [f"| {a} | {b} |" for a, b in _data_rows(rec, s, c.used)] + [""]
-    L += ["## 2. Tables 3 and 4 against the paper", "",
-          "Relative columns (% of the default row), as docs/model.md advises: the paper's month "
-          "(Finland, December 2012) is not this record. Simulated in exact mode with dt "
-          f"{nu.dt} s, GVO counted at {nu.output_step} s, threshold {nu.threshold} pu.", ""]
-    for t, res in c.tables.items():
-        L += [table_md(res, title=f"Table {t}"), "", img(f"table{t}", f"Table {t}"), ""]
-    L += ["## 3. Spectrum", "", img("spectrum", "amplitude spectrum"), ""]
+    L += sections.recommended(c.recommended, c.basis.text, c.wear)
+    L += ["## 3. Pareto front", ""]
+    if c.pareto:
+        L += [f"{len(c.pareto['points'])} points, {c.pareto_note}. Hover over a point for its "
+              "settings, click it for its figures and FCR verdict; the paper's settings and the "
+              "default are marked, the recommended setting is ringed.", "",
+              "@@html:pareto@@" if fmt == "html" else img("pareto", "Pareto front"), ""]
+        L += sections.front_points(c.pareto)
+    else:
+        L += [f"*Not shown: no point ({c.pareto_note}).*", ""]
+    L += sections.wear_section(c.wear, c.basis.text)
+    L += _tables_md(c, rec, img)
+    L += ["## 6. Spectrum", "", img("spectrum", "amplitude spectrum"), ""]
     if c.peaks:
-        L += ["Highest peaks: " + ", ".join(f"{p['period_s']:.1f} s ({p['amplitude_mhz']:.2f} "
-                                            "mHz)" for p in c.peaks) + ".", ""]
-    L += ["## 4. Hour-long traces", ""]
+        L += ["Highest peaks: " + ", ".join(
+            f"{p['period_s']:.1f} s ({p['amplitude_mhz']:.2f} mHz"
+            + (", possibly a sampling artefact of the publisher" if p["artefact"] else "") + ")"
+            for p in c.peaks) + ".", ""]
+    L += ["## 7. Hour-long traces", ""]
     if not c.traces:
         L += ["*(the record is shorter than an hour)*", ""]
     for key, tr in c.traces.items():
-        L += [f"**{tr['label']}**, hour from {tr['start']}: GVO moved "
-              f"{tr['distance_pu']:.3f} strokes (std {tr['gvo_std_pct']:.3f} % stroke).", "",
+        L += [f"**{tr['label']}**, hour from {tr['start']}: GV moved "
+              f"{tr['distance_pu']:.3f} strokes (std {tr['gvo_std_pct']:.3f} % of stroke).", "",
               img(key, tr["label"]), ""]
-    L += ["## 5. Pareto front", ""]
-    if c.pareto:
-        L += [f"{len(c.pareto['points'])} points ({c.pareto_note}).", "",
-              img("pareto", "Pareto front"), ""]
-    else:
-        L += [f"*Not shown: {c.pareto_note}.*", ""]
     return "\n".join(L) + "\n"
+
+
+FORMULA_MIN_DAYS = 28.0
+"""The paper's formula columns (its eq. (16) and (10)-(15) with the amplitudes of its month of
+data) are shown only for a record at least this long [days]: on a shorter one they describe the
+paper's data set, not the record."""
+
+
+def _tables_md(c: Contents, rec, img) -> list:
+    """Section 5: Tables 3 and 4 on the record, beside the paper."""
+    nu = c.numerics
+    formulas = c.summary["span_s"] >= FORMULA_MIN_DAYS * 86400
+    L = ["## 5. Tables 3 and 4 against the paper", "",
+         "Relative columns (% of the default row), as docs/model.md advises: the paper's month "
+         "(Finland, December 2012) is not this record. Simulated in exact mode on the whole "
+         f"record reported on, dt {nu.dt} s, GV opening counted at {nu.output_step} s, "
+         f"threshold {nu.threshold} pu.", ""]
+    if not formulas:
+        L += [f"The paper's formula columns (eq. (16), (10)-(15)) are left out: they use the "
+              f"amplitudes of the paper's month of data and do not apply to this "
+              f"{c.summary['span_s'] / 86400:.2f}-day record.", ""]
+    if not c.tables:
+        L += ["*Not computed in this report.*", ""]
+    for t, res in c.tables.items():
+        L += [table_md(res, title=f"Table {t}", formulas=formulas), "",
+              img(f"table{t}", f"Table {t}"), ""]
+    return L
 
 
 def _dup_text(s):
@@ -329,61 +402,3 @@ def _dup_text(s):
     return (f"{d.get('identical_dropped', 0)} identical dropped, {d.get('differing', 0)} "
             f"differing (rule {d.get('rule', 'refuse')}); times jumping back: "
             f"{b.get('count', 0)}")
-
-
-_CSS = """body{font-family:-apple-system,Segoe UI,Helvetica,Arial,sans-serif;max-width:1200px;
-margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
-table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}
-td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}
-td:first-child,th:first-child{text-align:left}
-th{background:#f2f2f2}img{max-width:100%;border:1px solid #eee;margin:0.3em 0}
-h1{border-bottom:2px solid #1f77b4}h2{border-bottom:1px solid #ddd;margin-top:1.6em}"""
-
-
-def _inline(text: str) -> str:
-    import re
-
-    t = html.escape(text)
-    t = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", t)
-    t = re.sub(r"(?<![\w*])\*(?!\s)(.+?)(?<!\s)\*(?![\w*])", r"<i>\1</i>", t)
-    return t
-
-
-def _html_page(md: str, figs: dict) -> str:
-    """Markdown (the subset _markdown writes) to one HTML page with embedded PNGs."""
-    import re
-
-    out, lines, i = [], md.splitlines(), 0
-    while i < len(lines):
-        ln = lines[i]
-        if ln.startswith("|"):
-            rows = []
-            while i < len(lines) and lines[i].startswith("|"):
-                rows.append(lines[i])
-                i += 1
-            cells = [[c.strip() for c in r.strip().strip("|").split("|")] for r in rows]
-            head, body = cells[0], [c for c in cells[2:]]
-            out.append("<table>")
-            if any(h for h in head):
-                out.append("<tr>" + "".join(f"<th>{_inline(h)}</th>" for h in head) + "</tr>")
-            for r in body:
-                out.append("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>")
-            out.append("</table>")
-            continue
-        m = re.match(r"^(#{1,4}) (.*)$", ln)
-        if m:
-            k = len(m.group(1))
-            out.append(f"<h{k}>{_inline(m.group(2))}</h{k}>")
-        else:
-            m = re.match(r"^!\[(.*)\]\(@@(.+)@@\)$", ln)
-            if m:
-                with open(figs[m.group(2)], "rb") as fh:
-                    b64 = base64.b64encode(fh.read()).decode()
-                out.append(f'<img alt="{html.escape(m.group(1))}" '
-                           f'src="data:image/png;base64,{b64}">')
-            elif ln.strip():
-                out.append(f"<p>{_inline(ln)}</p>")
-        i += 1
-    body = "\n".join(out)
-    return (f"<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>govjax report</title>"
-            f"<style>{_CSS}</style></head><body>\n{body}\n</body></html>\n")

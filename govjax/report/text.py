@@ -136,3 +136,19 @@ def format_tune(res: dict) -> str:
                  f"{cost['full_simulation_equivalents']:.1f} full-simulation equivalents; "
                  f"{res['time_s']:.0f} s")
     return "\n".join(lines)
+
+
+def period_text(start, duration_s: float) -> str:
+    """The data period a figure used, for its title: "2015-01-01 00:00 to 2015-01-07 23:59
+    (7.00 days)" from a start (datetime or its text; None: no clock time, "0-3600 s") and a
+    duration [s]."""
+    import pandas as pd
+
+    span = (f"{duration_s / 86400:.2f} days" if duration_s >= 2 * 86400 else
+            f"{duration_s / 3600:.2f} h" if duration_s >= 3600 else f"{duration_s:.0f} s")
+    if start is None or start == "":
+        return f"0-{duration_s:.0f} s, no clock time ({span})"
+    t0 = pd.Timestamp(start)
+    t1 = t0 + pd.Timedelta(seconds=float(duration_s))
+    fmt = "%Y-%m-%d %H:%M:%S" if duration_s < 600 else "%Y-%m-%d %H:%M"
+    return f"{t0.strftime(fmt)} to {t1.strftime(fmt)}{' ' + t0.tzname() if t0.tzname() else ''} ({span})"

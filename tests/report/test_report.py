@@ -64,21 +64,26 @@ def test_report_html_is_one_self_contained_page(gap_csv, tmp_path, capsys, kept_
                                             for d, s, lab in ((10, 0.05, "a"), (8, 0.052, "b"),
                                                               (5, 0.06, "c"))]}))
     assert cli.main(["report", "--data", str(gap_csv), "--out", str(out), "--quick",
-                     "--pareto", str(pareto), "--json", "--no-progress"]) == 0
+                     "--pareto", str(pareto), "--no-tune", "--json", "--no-progress"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["files"] == [str(out / "report.html")]
     assert sorted(p.name for p in out.iterdir()) == ["report.html"]
     page = (out / "report.html").read_text()
-    for head in ("1. The data", "2. Tables 3 and 4", "3. Spectrum", "4. Hour-long traces",
-                 "5. Pareto front"):
+    for head in ("1. The data", "2. Recommended setting", "3. Pareto front", "4. Wear",
+                 "5. Tables 3 and 4", "6. Spectrum", "7. Hour-long traces"):
         assert head in page
-    imgs = re.findall(r'<img [^>]*src="([^"]+)"', page)
+    imgs = re.findall(r"<img [^>]*src=[\"']([^\"']+)[\"']", page)
     assert len(imgs) == 6 and all(s.startswith("data:image/png;base64,") for s in imgs)
-    # Tables 3 and 4 (13 x 8 in), spectrum (13 x 4.8 in), two traces (11 x 8 in) at 110 dpi;
-    # the Pareto front (10 x 6.5 in) at 120 dpi
-    assert [_png_size(s) for s in imgs] == [(1430, 880), (1430, 880), (1430, 528), (1210, 880),
-                                            (1210, 880), (1200, 780)]
-    assert "http" not in page.replace("http-equiv", "")
+    # the Pareto front's static picture (13 x 6.5 in at 120 dpi); Tables 3 and 4 (13 x 8 in),
+    # spectrum (13 x 4.8 in), two traces (11 x 8 in) at 110 dpi
+    assert [_png_size(s) for s in imgs] == [(1560, 780), (1430, 880), (1430, 880), (1430, 528),
+                                            (1210, 880), (1210, 880)]
+    # nothing outside the inline scripts (plotly.js) names a web address
+    assert "http" not in re.sub(r"<script>.*?</script>", "", page, flags=re.S)
+    # the header: the command line that made it and the period
+    assert "govjax report --out" in page and "--quick" in page and "2015-03-01 00:00" in page
+    # a 3-hour record: the paper's formula columns (its month's amplitudes) are left out
+    assert "D_y-2 (16)" not in page and "do not apply to this 0.12-day record" in page
     assert "segments" in page and "(split)" in page
     assert res["summary"]["segments"] == 2 and res["pareto"]["points"] == 3
     assert set(res["tables"]) == {"3", "4"}
@@ -90,11 +95,11 @@ def _figures_draw_the_results(figs, res):
     assert len(figs) == 6
     # the front of the JSON file, joined in order of distance and labelled with its labels
     ax = _titled(figs, "Pareto front").axes[0]
-    assert ax.lines[0].get_xydata().tolist() == [[5, 0.06], [8, 0.052], [10, 0.05]]
-    assert [t.get_text() for t in ax.texts] == ["a", "b", "c"]
+    assert ax.lines[0].get_xydata().ravel().tolist() == pytest.approx([5, 60, 8, 52, 10, 50])
+    assert sorted(t.get_text() for t in ax.texts) == ["a", "b", "c"]
     # Table 3: simulated and printed distance (% of the default row), bar by bar
     rows = res["tables"]["3"]["rows"]
-    bars = [b.get_height() for b in _titled(figs, "Table 3").axes[0].patches]
+    bars = [b.get_y() + b.get_height() for b in _titled(figs, "Table 3").axes[0].patches]
     assert bars == pytest.approx([r["sim_pct"]["distance_pu"] for r in rows]
                                  + [r["paper"]["distance_pct"] for r in rows])
     # the hour-long trace: its GVO line is the GVO whose std the JSON reports
@@ -103,21 +108,39 @@ def _figures_draw_the_results(figs, res):
     assert len(gvo) >= 3600 and np.std(gvo) == pytest.approx(tr["gvo_std_pct"], rel=1e-9)
     # the spectrum marks the dominant period
     spec = _titled(figs, "Single-sided amplitude spectrum").axes[1]
-    assert spec.texts[0].get_text().startswith(f"{res['dominant_period_s']:.1f} s")
+    assert spec.texts[0].get_text().startswith(f"dominant {res['dominant_period_s']:.1f} s")
 
 
 def test_report_markdown_with_pngs_on_the_synthetic_record(tmp_path, capsys):
     out = tmp_path / "m"
     assert cli.main(["report", "--days", "0.1", "--quick", "--out", str(out), "--format-out",
-                     "md", "--no-progress"]) == 0
+                     "md", "--no-tune", "--no-progress"]) == 0
     names = sorted(p.name for p in out.iterdir())
     assert "report.md" in names and "report_table3.png" in names and \
         "report_trace_fdz.png" in names
     md = (out / "report.md").read_text()
     assert "![Table 4](report_table4.png)" in md
-    # the tuner is installed: the report traces a (quick) front itself
-    assert "no tuner" not in md and "the tuner's front of this record" in md
-    assert "synthetic" in md
+    assert "synthetic" in md and "--no-tune" in md
+    assert "the tuner was left out (--no-tune)" in md
+
+
+@pytest.mark.slow
+def test_report_with_the_tuner_states_its_basis(tmp_path, capsys):
+    """The quick report traces a front and recommends a setting on a stated proxy (about
+    2.5 minutes on 2 cores)."""
+    out = tmp_path / "t"
+    assert cli.main(["report", "--days", "0.1", "--quick", "--out", str(out), "--format-out",
+                     "md", "--json", "--no-progress"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    md = (out / "report.md").read_text()
+    basis = "a proxy of the record: 2.4 h from time 0, dt 0.05 s"
+    assert f"traced by the tuner on {basis}" in md and f"computed on {basis}" in md
+    rec = res["recommended"]
+    # the recommended setting keeps the default's std (the tuner's bound) and is FCR-checked
+    assert rec["freq_std_hz"] <= rec["default"]["freq_std_hz"] * (1 + 1e-9)
+    assert f"| {rec['default']['distance_pu']:.3f} | {rec['distance_pu']:.3f} |" in md
+    assert {r["basis"] for r in rec["fcr"]["requirements"]} == {"simulated", "linear"}
+    assert "FCR-N checks of the recommended setting" in md
 
 
 def test_data_inspect_json_keys(gap_csv, capsys):

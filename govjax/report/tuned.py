@@ -1,0 +1,153 @@
+"""What the report shows of the tuner: its Pareto front (each point with its FCR verdict), the
+paper's settings on the same basis, the recommended setting and its FCR checks, and the wear of
+the default and the recommended settings.
+
+Everything here is computed on a stated *basis* (:class:`Basis`): the record itself (its longest
+segment, the default numerics), or, with ``quick``, a proxy of it (its first 6 h at dt 0.05 s, a
+3-point front); the report prints the basis beside every figure computed on it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from typing import NamedTuple, Optional
+
+from ..analysis import fcr
+from ..analysis.pareto import pareto as pareto_front
+from ..analysis.tuning import InfeasibleError, Problem, Proxy, tune
+from ..data import records as _data
+from ..data.segments import segments_of
+from ..model.governor import GovernorParams
+from ..model.plant import Plant, simulation_kwargs
+from ..model.turbine import HydroTurbine
+from ..sim import drivers as simulator
+
+QUICK_WINDOW_S = 6 * 3600.0
+"""Length [s] of the quick proxy's record (its first 6 h)."""
+QUICK_DT_S = 0.05
+"""Integration step [s] of the quick proxy."""
+FCR_PRODUCT = "fcr-n"
+"""The FCR product every front point and the recommended setting are checked against."""
+
+
+class Basis(NamedTuple):
+    """The record and numerics the tuner's figures are computed on."""
+    df: object                   # frequency deviation [pu] at the record's samples
+    interval_s: float            # sampling interval of ``df`` [s]
+    numerics: simulator.Numerics
+    text: str                    # in words, for captions
+    proxy: bool                  # True where it differs from the record reported on
+
+
+def basis_of(record, quick: bool, interp: str = "auto") -> Basis:
+    """The longest segment of ``record`` (quick: its first 6 h at dt 0.05 s)."""
+    seg = max(segments_of(record), key=lambda s: s.duration_s)
+    n_seg = len(segments_of(record))
+    numerics = simulator.Numerics()
+    cut = quick and seg.duration_s > QUICK_WINDOW_S
+    if cut:
+        seg = seg.slice(0, QUICK_WINDOW_S)
+    if quick:
+        numerics = simulator.Numerics(dt=QUICK_DT_S)
+    df, scan_interp, used = _data.input_for_scan(seg, interp)
+    numerics = replace(numerics, input_interp=scan_interp)
+    start = f"from {seg.start}" if seg.start is not None else "from time 0"
+    text = (f"{seg.duration_s / 3600:.1f} h {start}"
+            + (" (the longest segment)" if n_seg > 1 else "")
+            + f", dt {numerics.dt} s, input {used.split(' ')[0]}, GVO counted at "
+              f"{numerics.output_step} s")
+    proxy = quick or n_seg > 1
+    if proxy:
+        text = "a proxy of the record: " + text
+    return Basis(df, seg.interval_s, numerics, text, proxy)
+
+
+def _fcr_verdict(settings: dict, plant: Plant, simulate: bool) -> dict:
+    """FCR-N verdict of one setting: passed, and each requirement's value, limit and margin."""
+    key = (tuple(sorted((k, float(v)) for k, v in settings.items())), plant.actuator,
+           plant.grid.tw, simulate)
+    if key not in _VERDICTS:
+        _VERDICTS[key] = _assess(settings, plant, simulate)
+    return _VERDICTS[key]
+
+
+_VERDICTS: dict = {}
+"""Verdicts already found in this process (the paper's settings recur in every report)."""
+
+
+def _assess(settings: dict, plant: Plant, simulate: bool) -> dict:
+    p = GovernorParams(**{k: float(v) for k, v in settings.items()})
+    rep = fcr.assess(p, FCR_PRODUCT, mech=plant.actuator, turbine=HydroTurbine(tw=plant.grid.tw),
+                     simulate=simulate)
+    reqs = [r.as_dict() for r in rep.requirements]
+    basis = "simulated" if simulate else "linear"
+    return dict(product=FCR_PRODUCT, basis=basis,
+                passed=all(r["passed"] for r in reqs if r["basis"] == basis),
+                requirements=reqs)
+
+
+def load_front(path: str) -> Optional[dict]:
+    """A front from a JSON file: the output of ``govjax pareto --json`` (a dict with ``points``
+    or ``front``) or a list of points (each with ``distance_pu`` and ``freq_std_hz``, optionally
+    ``label``, ``settings``, ``movements``). None when it holds no point."""
+    with open(path) as fh:
+        got = json.load(fh)
+    if isinstance(got, dict) and "points" not in got:
+        got = got.get("front") or []
+    if not isinstance(got, dict):
+        got = dict(points=got)
+    return got if got["points"] else None
+
+
+def front_of(basis: Basis, quick: bool, plant: Plant, progress: bool = False) -> tuple:
+    """(the Pareto front of ``basis``: the result of ``govjax.analysis.pareto.pareto``, the
+    tuning problem it was traced on, to be reused by :func:`recommend`)."""
+    n_points, iterations, proxy = 12, 30, Proxy()
+    if quick:
+        n_points, iterations = 3, 6
+        proxy = Proxy(days=None, window_s=QUICK_WINDOW_S)
+    problem = Problem(basis.df, interval_s=basis.interval_s, numerics=basis.numerics,
+                      proxy=proxy, progress=progress, **simulation_kwargs(plant))
+    return pareto_front(basis.df, n_points=n_points, iterations=iterations, problem=problem), \
+        problem
+
+
+def add_fcr_verdicts(front: dict, plant: Plant) -> None:
+    """Each front point and paper setting with settings gets ``fcr`` (the linear FCR-N
+    verdict: the analytic F(jw), a fraction of a second per setting)."""
+    for p in list(front.get("points", [])) + list(front.get("paper", [])):
+        if p.get("settings") and "fcr" not in p:
+            p["fcr"] = _fcr_verdict(p["settings"], plant, simulate=False)
+
+
+def recommend(basis: Basis, problem: Optional[Problem], quick: bool, plant: Plant,
+              progress: bool = False) -> dict:
+    """The tuner's recommended setting: least GV travel at the default's frequency std or better
+    (``govjax tune --max-freq-std default``) on ``basis``, with its simulated FCR-N checks.
+    A dict with ``settings`` and the tuner's figures, or with ``error`` where it found none."""
+    kw = dict(iterations=8, multistart=False) if quick else {}
+    try:
+        res = tune(basis.df, interval_s=basis.interval_s, numerics=basis.numerics,
+                   max_freq_std="default", problem=problem, progress=progress,
+                   proxy=Proxy(days=None, window_s=QUICK_WINDOW_S) if quick else Proxy(),
+                   **simulation_kwargs(plant), **kw)
+    except InfeasibleError as e:
+        return dict(error=str(e))
+    res["fcr"] = _fcr_verdict(res["settings"], plant, simulate=True)
+    return res
+
+
+def wear_of(basis: Basis, settings: dict, plant: Plant) -> Optional[dict]:
+    """The rainflow wear block of one setting on ``basis`` (``simulate(..., wear=True)``:
+    ``gvo`` and ``power`` with cycles, damage sums, range histogram), or None where the
+    installed simulator does not count wear."""
+    p = GovernorParams(**{k: float(v) for k, v in settings.items()})
+    try:
+        r = simulator.simulate(basis.df, p, interval_s=basis.interval_s, numerics=basis.numerics,
+                               wear=True, **simulation_kwargs(plant))
+    except TypeError:
+        return None
+    w = getattr(r, "wear", None)
+    return None if w is None else dict(w)
+
