@@ -392,3 +392,34 @@ def table_chart(res: dict, path: str, title: Optional[str] = None, period: str =
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def wear_histograms(blocks: dict, path, title: str = "") -> str:
+    """Rainflow range histograms of the GV opening and of the power for several settings
+    (``blocks``: name -> {"gvo": wear block, "power": wear block}), grouped bars, counts on a
+    log axis, the legend above the panels."""
+    from .interactive import histogram_bins
+
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.6))
+    for ax, (sig, what, unit) in zip(axes, (("gvo", "GV opening", "% of stroke"),
+                                            ("power", "unit's power", "% of rating"))):
+        labels, counts = histogram_bins(blocks, sig)
+        x = np.arange(len(labels))
+        w = 0.8 / max(1, len(counts))
+        for j, (name, c) in enumerate(counts.items()):
+            ax.bar(x + (j - (len(counts) - 1) / 2) * w, c, w, label=name)
+        ax.set_yscale("log")
+        ax.set_xticks(x, labels, rotation=35, ha="right", fontsize=8)
+        ax.set_xlabel(f"cycle range [{unit}]")
+        ax.set_ylabel("cycles (half cycles count 0.5)")
+        ax.set_title(what, fontsize=10)
+        ax.grid(axis="y", alpha=0.3)
+    h, lab = axes[0].get_legend_handles_labels()
+    fig.suptitle(title, fontsize=10)
+    fig.legend(h, lab, loc="upper center", bbox_to_anchor=(0.5, 0.92), ncol=len(lab),
+               frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.86))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -102,32 +102,42 @@ def front_figure(front: dict, recommended: Optional[dict], basis_text: str) -> d
     return dict(data=data, layout=layout)
 
 
+def histogram_bins(blocks: dict, signal: str) -> tuple:
+    """(bin labels [% of the range unit], {name: counts}) of the rainflow range histograms of
+    several settings, the empty bins at both ends left out."""
+    names = list(blocks)
+    e = blocks[names[0]][signal]["range_histogram"]["edges_pu"]
+    counts = {n: list(blocks[n][signal]["range_histogram"]["counts"]) for n in names}
+    used = [k for k in range(len(e) - 1) if any(counts[n][k] for n in names)]
+    lo, hi = (used[0], used[-1] + 1) if used else (0, len(e) - 1)
+    labels = [f"{e[k] * 100:.2g}-{e[k + 1] * 100:.2g}" for k in range(lo, hi)]
+    return labels, {n: c[lo:hi] for n, c in counts.items()}
+
+
 def histogram_figure(blocks: dict, signal: str, title: str, unit: str) -> dict:
     """Rainflow range histograms of several settings (``blocks``: name -> wear block with
     ``range_histogram`` {edges_pu, counts}) as grouped bars, counts on a log axis."""
-    data = []
-    for name, w in blocks.items():
-        h = w[signal]["range_histogram"]
-        e = h["edges_pu"]
-        mids = [(a + b) / 2 * 100 for a, b in zip(e[:-1], e[1:])]
-        data.append(dict(type="bar", x=mids, y=h["counts"], name=name,
-                         hovertemplate="range %{x:.3g} " + unit + ": %{y} cycles<extra>"
-                         + html.escape(name) + "</extra>"))
+    labels, counts = histogram_bins(blocks, signal)
+    data = [dict(type="bar", x=labels, y=c, name=name,
+                 hovertemplate="range %{x} " + unit + ": %{y} cycles<extra>"
+                 + html.escape(name) + "</extra>") for name, c in counts.items()]
     return dict(data=data, layout=dict(
         title=dict(text=title, font=dict(size=13)), barmode="group", height=380,
-        xaxis=dict(title=dict(text=f"cycle range [{unit}]")),
-        yaxis=dict(title=dict(text="cycles (full cycles; half cycles count 0.5)"), type="log"),
-        legend=dict(orientation="h", yanchor="top", y=-0.22, x=0),
-        margin=dict(l=70, r=20, t=50, b=100)))
+        xaxis=dict(title=dict(text=f"cycle range [{unit}]"), type="category"),
+        yaxis=dict(title=dict(text="cycles (half cycles count 0.5)"), type="log"),
+        legend=dict(orientation="h", yanchor="top", y=-0.25, x=0),
+        margin=dict(l=70, r=20, t=50, b=110)))
 
 
-def chart(fig: dict, div_id: str, details: bool = False) -> str:
+def chart(fig: dict, div_id: str, details: bool = False, static: str = "") -> str:
     """One chart as HTML: its div and the script that draws it (``details``: a click fills the
-    panel ``#<div_id>-details`` with the point's description)."""
+    panel ``#<div_id>-details`` with the point's description); once drawn it hides the static
+    picture ``#<static or div_id>-static``."""
     spec = json.dumps(fig).replace("</", "<\\/")
     js = (f"var el=document.getElementById('{div_id}');var fig={spec};"
           f"Plotly.newPlot(el,fig.data,fig.layout,{json.dumps(_CONFIG)}).then(function(){{"
-          f"el.setAttribute('data-rendered','1');var s=document.getElementById('{div_id}-static');"
+          f"el.setAttribute('data-rendered','1');"
+          f"var s=document.getElementById('{static or div_id}-static');"
           "if(s){s.style.display='none';}});")
     if details:
         js += (f"el.on('plotly_click',function(ev){{var p=ev.points[0];"

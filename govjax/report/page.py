@@ -126,11 +126,11 @@ def _tuner_section(rec, c_args, fig_path, figs, charts) -> tuple:
         front, problem = tuned.front_of(basis, quick, plant, progress)
         note = f"traced by the tuner on {basis.text}"
     best = tuned.recommend(basis, problem, quick, plant, progress) if recommend else None
-    wear = None
+    wear = {"default": tuned.wear_of(basis, plant.settings._asdict(), plant)}
     if best and "settings" in best:
-        w0 = tuned.wear_of(basis, plant.settings._asdict(), plant)
-        w1 = tuned.wear_of(basis, best["settings"], plant)
-        wear = None if w0 is None or w1 is None else {"default": w0, "recommended": w1}
+        wear["recommended"] = tuned.wear_of(basis, best["settings"], plant)
+    if any(w is None for w in wear.values()):
+        wear = None
     if front:
         front["points"] = sorted(front["points"], key=lambda p: p["distance_pu"])
         for i, p in enumerate(front["points"]):
@@ -144,9 +144,12 @@ def _tuner_section(rec, c_args, fig_path, figs, charts) -> tuple:
         charts["pareto"] = interactive.chart(interactive.front_figure(
             front, best, note if pareto else basis.text), "pareto", details=True)
     if wear:
-        charts["wear_gvo"] = interactive.chart(interactive.histogram_figure(
-            wear, "gvo", f"GV opening: rainflow cycle ranges, on {basis.text}", "% of stroke"),
-            "wear_gvo")
+        charts["wear"] = "".join(interactive.chart(interactive.histogram_figure(
+            wear, sig, f"{what}: rainflow cycle ranges", unit), f"wear_{sig}", static="wear")
+            for sig, what, unit in (("gvo", "GV opening", "% of stroke"),
+                                    ("power", "unit's power", "% of rating")))
+        figs["wear"] = plots.wear_histograms(wear, fig_path("wear"), title=(
+            f"Rainflow cycle ranges of the settings (each its own colour)\non {basis.text}"))
     return front, note, best, wear, basis
 
 
@@ -351,7 +354,8 @@ def _markdown(rec, c: Contents, figs: dict, fmt: str, how: dict) -> str:
         L += sections.front_points(c.pareto)
     else:
         L += [f"*Not shown: no point ({c.pareto_note}).*", ""]
-    L += sections.wear_section(c.wear, c.basis.text)
+    L += sections.wear_section(c.wear, c.basis.text, "@@html:wear@@" if fmt == "html" else
+                               img("wear", "rainflow histograms"))
     L += _tables_md(c, rec, img)
     L += ["## 6. Spectrum", "", img("spectrum", "amplitude spectrum"), ""]
     if c.peaks:

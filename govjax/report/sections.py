@@ -117,24 +117,29 @@ def front_points(front: dict) -> list:
                 "(the analytic frequency response) of the FCR-N requirements.", ""]
 
 
-def wear_section(wear: dict | None, basis_text: str) -> list:
+def wear_section(wear: dict | None, basis_text: str, picture: str) -> list:
     """Rainflow cycles and damage sums of the default and the recommended settings."""
     L = ["## 4. Wear: rainflow cycles of the guide vanes and the power", ""]
     if not wear:
         return L + ["*Not available: this installation's simulator does not count rainflow "
                     "cycles.*", ""]
+    first = next(iter(wear.values()))
+    ms = list(first["gvo"]["damage_sum"])
     L += [f"Rainflow cycles (ASTM E1049-85) of the GV opening and of the unit's power, computed "
-          f"on {basis_text}.", "",
-          "| setting | signal | cycles | " + " | ".join(
-              f"damage sum m = {m}" for m in next(iter(wear.values()))["gvo"]["damage_sum"])
-          + " |", "|---|---|---|" + "---|" * len(next(iter(wear.values()))["gvo"]["damage_sum"])]
+          f"on {basis_text}" + ("" if "recommended" in wear else
+                                " (the default settings only: no setting was recommended)")
+          + ".", "",
+          "| setting | signal | cycles | " + " | ".join(f"damage sum m = {m}" for m in ms)
+          + " |", "|---|---|---|" + "---|" * len(ms)]
     for name, w in wear.items():
-        for sig in ("gvo", "power"):
+        for sig, short in (("gvo", "GV opening"), ("power", "power")):
             if sig in w:
-                L.append(f"| {name} | {w[sig].get('signal', sig)} | {w[sig]['cycles']:.1f} | "
-                         + " | ".join(f"{v:.4g}" for v in w[sig]["damage_sum"].values()) + " |")
-    L += ["", "- **cycles**: full cycles (a half cycle counts 0.5); **damage sum m**: the sum "
+                L.append(f"| {name} | {short} | {w[sig]['cycles']:.1f} | "
+                         + " | ".join(f"{w[sig]['damage_sum'][m]:.4g}" for m in ms) + " |")
+    L += [""] + [f"- **{short}**: {first[sig]['signal']}; reversals below "
+                 f"{first[sig]['threshold_pu']:g} pu ignored." for sig, short in
+                 (("gvo", "GV opening"), ("power", "power")) if sig in first]
+    L += ["- **cycles**: full cycles (a half cycle counts 0.5); **damage sum m**: the sum "
           "over cycles of n r^m, r the cycle's range in pu (with m = 1 it is half the distance "
-          "travelled; larger m weighs large cycles more, as fatigue of the linkages does).", "",
-          "@@html:wear_gvo@@", ""]
-    return L
+          "travelled; a larger m weighs large cycles more, as fatigue of the linkages does).", ""]
+    return L + [picture, ""]

@@ -10,6 +10,7 @@ A screenshot is saved under $GOVJAX_ARTIFACTS when set, else in the test's tempo
 
 import json
 import os
+import re
 import time
 from pathlib import Path
 
@@ -92,8 +93,19 @@ def test_report_renders_offline_in_chromium(tmp_path):
         assert traces.count() == 1
         points = traces.first.locator("path.point")
         assert points.count() == 3
-        # the static picture (for e-mail) gives way to the chart
+        # the static pictures (for e-mail) give way to the charts
         assert not page.locator("#pareto-static").is_visible()
+        assert not page.locator("#wear-static").is_visible()
+        # the GV opening's rainflow histogram (the default settings only): one bar per bin
+        # from the first to the last non-empty one, a flat bar where the bin is empty
+        page.wait_for_selector("#wear_gvo[data-rendered='1']", timeout=5000)
+        counts = res["wear"]["default"]["gvo"]["range_histogram"]["counts"]
+        used = [k for k, c in enumerate(counts) if c]
+        bars = page.eval_on_selector_all("#wear_gvo .barlayer .trace g.point path",
+                                         "els => els.map(e => e.getAttribute('d'))")
+        assert len(bars) == used[-1] - used[0] + 1
+        flat = [d for d in bars if len(set(re.findall(r"[VH]([\d.]+)", d)[0::2])) == 1]
+        assert len(bars) - len(flat) == len(used)
         # hover over point 2: its settings
         x, y = _centre(points.nth(1))
         page.mouse.move(x, y)
