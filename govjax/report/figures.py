@@ -41,7 +41,8 @@ def artefact_period(period_s: float, rel: float = 0.01) -> Optional[float]:
 
 def _flag_artefacts(ax, f, a) -> list:
     """Mark the spectrum's peaks at exactly 60, 180, 300 s (a local maximum within 1 % of the
-    period standing out of its neighbourhood) as possible sampling artefacts; returns them."""
+    period standing out of its neighbourhood) with dotted lines, one legend entry for them all,
+    as possible sampling artefacts of the publisher; returns their periods [s]."""
     got = []
     for p in ARTEFACT_PERIODS_S:
         near = np.abs(1.0 / f - p) <= 0.01 * p
@@ -49,10 +50,10 @@ def _flag_artefacts(ax, f, a) -> list:
         if near.any() and ring.sum() > near.sum() + 4 and \
                 a[near].max() > 3.0 * np.median(a[ring & ~near]):
             got.append(p)
-            ax.axvline(1.0 / p, color="#7f7f7f", ls=":", lw=1.2)
-            ax.annotate(f"{p:.0f} s: possible sampling\nartefact of the publisher",
-                        xy=(1.0 / p, a[near].max()), xytext=(4, 10), textcoords="offset points",
-                        fontsize=7, color="#555555")
+    for k, p in enumerate(got):
+        ax.axvline(1.0 / p, color="#7f7f7f", ls=":", lw=1.2, label=(
+            ", ".join(f"{q:.0f}" for q in got) + " s: possible sampling artefacts of the "
+            "publisher") if k == 0 else None)
     return got
 
 
@@ -84,10 +85,14 @@ def spectrum(freq_hz, amplitude, dominant_period_s, path, title="", band_s=(10.0
     az.axvline(f_dom, color="#d62728", ls="--", lw=1)
     az.set_ylim(0, max(a[inb].max(), a[k]) * 1.25)
     right = np.log(f_dom / f[inb].min()) > 0.6 * np.log(f[inb].max() / f[inb].min())
-    az.annotate(f"dominant {dominant_period_s:.1f} s ({f_dom:.4f} Hz)", xy=(f[k], a[k]),
+    flagged = _flag_artefacts(az, f[inb], a[inb])
+    az.annotate(f"dominant {dominant_period_s:.1f} s ({f_dom:.4f} Hz)"
+                + ("\npossibly a sampling artefact" if artefact_period(dominant_period_s)
+                   in flagged else ""), xy=(f[k], a[k]),
                 xytext=(-8 if right else 8, 6), textcoords="offset points", color="#d62728",
-                ha="right" if right else "left")
-    _flag_artefacts(az, f[inb], a[inb])
+                ha="right" if right else "left", va="bottom")
+    if flagged:
+        az.legend(fontsize=8, loc="upper right")
     az.set_xlabel("frequency of the variation [Hz]")
     az.set_ylabel("amplitude [mHz]")
     az.set_title(f"periods {band_s[0]:g}-{band_s[1]:g} s", fontsize=10)

@@ -17,6 +17,7 @@ td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}
 td:first-child,th:first-child{text-align:left}
 th{background:#f2f2f2}img{max-width:100%;border:1px solid #eee;margin:0.3em 0}
 h1{border-bottom:2px solid #1f77b4}h2{border-bottom:1px solid #ddd;margin-top:1.6em}
+table:not(.kv) td{white-space:nowrap}table.kv td{text-align:left}
 ul.legend{font-size:0.85em;color:#444}.chart{min-height:400px}
 .details{border:1px solid #ccc;background:#fafafa;padding:6px 10px;margin:4px 0 1em}
 code{background:#f4f4f4;padding:0 3px}"""
@@ -39,7 +40,7 @@ def _table(rows: list) -> list:
     cells = [[c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", r.strip()[1:-1])]
              for r in rows]
     head, body = cells[0], cells[2:]
-    out = ["<table>"]
+    out = ["<table>" if any(h for h in head) else "<table class='kv'>"]
     if any(h for h in head):
         out.append("<tr>" + "".join(f"<th>{_inline(h)}</th>" for h in head) + "</tr>")
     out += ["<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in body]

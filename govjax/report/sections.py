@@ -8,14 +8,13 @@ Markdown page its static picture (``@@name@@``).
 
 from __future__ import annotations
 
-from .text import cell, settings_text
+from .text import cell, period_text, settings_text
 
 
 def header(s: dict, *, command: str, version: str, numerics, used: str, plant, quick: bool,
            full: dict | None) -> list:
     """Rows of the header table: how the report was made and from what."""
-    period = (f"{s['start']} to {s['end']}" if s.get("start") else
-              f"0 to {s['span_s']:.0f} s (no clock time)") + f" ({s['span_s'] / 3600:.2f} h)"
+    period = period_text(s.get("start"), s["span_s"])
     rows = [("command", f"`{command}`" if command else "-"),
             ("govjax", version),
             ("data file", s["source"]),
@@ -60,6 +59,10 @@ def recommended(rec: dict | None, basis_text: str, wear: dict | None) -> list:
           f"{_change(rec, 'movements')} |",
           f"| frequency standard deviation [mHz] | {d['freq_std_hz'] * 1000:.3f} | "
           f"{rec['freq_std_hz'] * 1000:.3f} | {_change(rec, 'freq_std')} |"]
+    m0, m1 = d.get("freq_minutes_outside_band"), rec.get("freq_minutes_outside_band")
+    if m0 is not None and m1 is not None:
+        L.append(f"| closed-loop frequency outside 50 Hz +- 100 mHz [min] | {m0:.1f} | {m1:.1f} "
+                 f"| {cell(100 * (m1 / m0 - 1) if m0 else None, '+.1f', ' %')} |")
     L += _damage_rows(wear) + [""]
     L += ["- **default**: the settings in service (Table 1 unless a plant file says otherwise); "
           "**recommended**: the tuner's; **change**: recommended against default, in % of the "
