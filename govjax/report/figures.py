@@ -155,23 +155,24 @@ def trace(tr: dict, path, title="", start=None):
     return save(fig, path)
 
 
-def pareto_front(result, path: str, title: Optional[str] = None) -> str:
+def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz") -> str:
     """The Pareto front: GV movement distance [strokes] against closed-loop frequency std [Hz].
 
     ``result`` is the dict of :func:`govjax.analysis.pareto.pareto` (front, baselines, the
     paper's settings, the chosen point, the default's lines) or just a list of points (each
     with ``distance_pu``, ``freq_std_hz`` and optionally ``label``, as
     :func:`govjax.analysis.pareto.report_front` gives); whatever is absent is not drawn.
-    Points are annotated with their ``label``, else their number. Returns ``path``."""
+    Points are annotated with their ``label``, else their number, the labels placed clear of
+    each other and of the markers. ``unit``: of the std axis, "Hz" or "mHz". Returns ``path``."""
     if not isinstance(result, dict):
         result = dict(points=list(result))
     plt = pyplot()
-
+    k = dict(Hz=1.0, mHz=1e3)[unit]
     fig, ax = plt.subplots(figsize=(13, 6.5))
     for name, b in (result.get("baselines") or {}).items():
-        allp = np.array([[e["distance_pu"], e["freq_std_hz"] * 1e3]
+        allp = np.array([[e["distance_pu"], e["freq_std_hz"] * k]
                          for e in b["all_points"]]).reshape(-1, 2)
-        fr = np.array(sorted([[p["distance_pu"], p["freq_std_hz"] * 1e3]
+        fr = np.array(sorted([[p["distance_pu"], p["freq_std_hz"] * k]
                               for p in b["front"]])).reshape(-1, 2)
         color = "tab:gray" if "random" in name else "tab:purple"
         ax.scatter(allp[:, 0], allp[:, 1], s=6, color=color, alpha=0.25, zorder=1)
@@ -180,7 +181,7 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
                     label=f"{b['method']}: front of {b['simulations']} full simulations "
                           f"(HV {b['hypervolume']:.3f})")
     pts = result["points"]
-    fr = np.array([[float(p["distance_pu"]), float(p["freq_std_hz"]) * 1e3]
+    fr = np.array([[float(p["distance_pu"]), float(p["freq_std_hz"]) * k]
                    for p in pts]).reshape(-1, 2)
     hv = result.get("hypervolume", {}).get("values", {}).get("gradient")
     lab = f"gradient front ({len(pts)} points)"
@@ -192,7 +193,7 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
     paper_labels = [(x, y, str(p.get("label") or i + 1), "tab:blue")
                     for i, (p, (x, y)) in enumerate(zip(pts, fr))]
     for q in result.get("paper", []):
-        x, y = q["distance_pu"], q["freq_std_hz"] * 1e3
+        x, y = q["distance_pu"], q["freq_std_hz"] * k
         marker = "*" if q["short"] == "default" else ("s" if q["table"] == 3 else "^")
         color = "black" if q["short"] == "default" else ("tab:red" if q["table"] == 3 else
                                                          "tab:orange")
@@ -203,13 +204,13 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
         paper_labels.append((x, y, txt, color))
     pick = result.get("chosen")
     if pick:
-        ax.scatter([pick["distance_pu"]], [pick["freq_std_hz"] * 1e3], s=380, facecolors="none",
+        ax.scatter([pick["distance_pu"]], [pick["freq_std_hz"] * k], s=380, facecolors="none",
                    edgecolors="tab:green", linewidths=2.5, zorder=7,
                    label=f"recommended: least travel at the default's std or better "
                          f"({pick['distance_pct'] - 100:+.1f} % distance)")
     d = result.get("default")
     if d:
-        ax.axhline(d["freq_std_hz"] * 1e3, color="black", lw=0.7, ls=":", zorder=0)
+        ax.axhline(d["freq_std_hz"] * k, color="black", lw=0.7, ls=":", zorder=0)
         ax.axvline(d["distance_pu"], color="black", lw=0.7, ls=":", zorder=0)
     from matplotlib.lines import Line2D
 
@@ -224,7 +225,7 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
     ax.legend(handles + extra, labels + [e.get_label() for e in extra], fontsize=8,
               loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
     ax.set_xlabel("GV movement distance [strokes]  (governor driven by the measured frequency)")
-    ax.set_ylabel("frequency standard deviation [mHz]  (closed-loop Nordic model)")
+    ax.set_ylabel(f"frequency standard deviation [{unit}]  (closed-loop Nordic model)")
     nu = result.get("numerics")
     ttl = title or "Pareto front: guide-vane travel against frequency quality"
     if nu:
@@ -234,7 +235,7 @@ def pareto_front(result, path: str, title: Optional[str] = None) -> str:
     ax.set_title(ttl, fontsize=10)
     # keep the view on the front and the paper points (baselines' outliers clipped)
     xs = np.concatenate([fr[:, 0], [q["distance_pu"] for q in result.get("paper", [])]])
-    ys = np.concatenate([fr[:, 1], [q["freq_std_hz"] * 1e3 for q in result.get("paper", [])]])
+    ys = np.concatenate([fr[:, 1], [q["freq_std_hz"] * k for q in result.get("paper", [])]])
     if len(xs):
         dx, dy = xs.max() - xs.min(), ys.max() - ys.min()
         ax.set_xlim(max(0.0, xs.min() - 0.08 * dx), xs.max() + 0.08 * dx)
@@ -258,8 +259,7 @@ def _place_labels(ax, labels, front_xy) -> None:
     placed = []
     cands = [(8, -12), (8, 6), (-8, 6), (-8, -12), (14, -2), (-14, -2), (0, 14), (0, -20),
              (22, -22), (22, 16), (-22, 16), (-22, -22), (34, 0), (-34, 0)]
-    order = sorted(range(len(labels)), key=lambda i: tr.transform(labels[i][:2])[0])
-    for i in order:
+    for i in range(len(labels)):
         x, y, txt, color = labels[i]
         px, py = tr.transform((x, y))
         w = 5.5 * len(txt)

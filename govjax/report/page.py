@@ -140,7 +140,7 @@ def _tuner_section(rec, c_args, fig_path, figs, charts) -> tuple:
             distance_pu=best["distance_pu"], freq_std_hz=best["freq_std_hz"],
             distance_pct=100 + best["change_pct"]["distance"])
         figs["pareto"] = plots.pareto_front(front, fig_path("pareto"), title=(
-            "Pareto front: guide-vane travel against frequency quality\n" + note))
+            "Pareto front: guide-vane travel against frequency quality\n" + note), unit="mHz")
         charts["pareto"] = interactive.chart(interactive.front_figure(
             front, best, note if pareto else basis.text), "pareto", details=True)
     if wear:
@@ -300,9 +300,7 @@ def _data_rows(rec, s, used) -> list:
             ("time zone", str(s.get("time_zone") or ("none (synthetic)" if synthetic else "-"))),
             ("segments", f"{s['segments']} (gaps longer than the limit split the record; each "
                          "segment is simulated from steady state and the results summed)"),
-            ("gaps", f"{len(s['gaps'])}" + ("" if not s["gaps"] else ": " + "; ".join(
-                f"{g['start']} {g['length_s']:g} s ({g['action']})" for g in s["gaps"][:8])
-                + (" ..." if len(s["gaps"]) > 8 else ""))),
+            ("gaps", _gaps_text(s)),
             ("duplicates", _dup_text(s)),
             ("spikes", "-" if not s.get("spikes") else
              f"{s['spikes'].get('count', 0)} outside {s['spikes'].get('band_hz')} Hz, taken "
@@ -398,6 +396,21 @@ def _tables_md(c: Contents, rec, img) -> list:
         L += [table_md(res, title=f"Table {t}", formulas=formulas), "",
               img(f"table{t}", f"Table {t}"), ""]
     return L
+
+
+def _gaps_text(s) -> str:
+    """The gaps within the period reported on (a quick report's first day: the reader lists
+    those of the whole file)."""
+    import pandas as pd
+
+    gaps = s["gaps"]
+    if s.get("start") and gaps:
+        t0 = pd.Timestamp(s["start"])
+        t1 = t0 + pd.Timedelta(seconds=s["span_s"])
+        gaps = [g for g in gaps if g.get("start") is None or t0 <= pd.Timestamp(g["start"]) < t1]
+    return f"{len(gaps)}" + ("" if not gaps else ": " + "; ".join(
+        f"{g['start']} {g['length_s']:g} s ({g['action']})" for g in gaps[:8])
+        + (" ..." if len(gaps) > 8 else ""))
 
 
 def _dup_text(s):
