@@ -161,7 +161,7 @@ def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz
     ``result`` is the dict of :func:`govjax.analysis.pareto.pareto` (front, baselines, the
     paper's settings, the chosen point, the default's lines) or just a list of points (each
     with ``distance_pu``, ``freq_std_hz`` and optionally ``label``, as
-    :func:`govjax.analysis.pareto.report_front` gives); whatever is absent is not drawn.
+    the report gives); whatever is absent is not drawn.
     Points are annotated with their ``label``, else their number, the labels placed clear of
     each other and of the markers. ``unit``: of the std axis, "Hz" or "mHz". Returns ``path``."""
     if not isinstance(result, dict):

@@ -1,22 +1,25 @@
-"""``govjax report``: one page a person can read about a frequency record and the paper's tables.
+"""``govjax report``: one page a person can read about a frequency record and a governor.
 
-:func:`build_report` writes either one self-contained HTML file (``report.html``, figures
-embedded) or Markdown with PNG files beside it (``report.md``), holding
+:func:`build_report` writes either one self-contained HTML file (``report.html``: figures
+embedded, interactive charts drawn by plotly.js carried inline, nothing asked of the network)
+or Markdown with PNG files beside it (``report.md``), holding
 
-1. the data summary (:func:`govjax.data.inspect.summary`: span, sampling, effective resolution,
-   unit, gaps and segments, cleaning, frequency statistics);
-2. Tables 3 and 4 recomputed on the record next to the paper's values, with their figures;
-3. the amplitude spectrum (paper Figure 9);
-4. hour-long traces (paper Figures 4 and 8): the hour with the largest frequency variation,
-   with the default settings and with the floating dead zone of Table 4;
-5. the Pareto front of the tuner (:func:`govjax.report.figures.pareto_front`): ``pareto=`` a
-   JSON file (the output of ``govjax pareto --json``, a dict with ``front``, or a list of
-   points, each point with ``distance_pu`` and ``freq_std_hz`` and optionally ``label`` and
-   ``settings``), or, otherwise the tuner's front of the record
-   (:func:`govjax.analysis.pareto.report_front`).
+- a header: the command line, the version, the data file and period, the numerics, the plant;
+1. the data summary (:func:`govjax.data.inspect.summary`);
+2. the recommended setting (the tuner's least travel at the default's std, :mod:`.tuned`)
+   against the default, with its FCR-N checks;
+3. the Pareto front: the tuner's (:func:`.tuned.front_of`) or ``pareto=`` a JSON file (the
+   output of ``govjax pareto --json``, a dict with ``front``, or a list of points, each with
+   ``distance_pu`` and ``freq_std_hz`` and optionally ``label``, ``settings``, ``movements``),
+   each point with its FCR-N verdict, the paper's settings marked;
+4. the wear: rainflow cycles and damage sums of the default and the recommended settings;
+5. Tables 3 and 4 recomputed on the record next to the paper's values, with their figures;
+6. the amplitude spectrum (paper Figure 9);
+7. hour-long traces (paper Figures 4 and 8) of the hour with the largest frequency variation.
 
-``quick=True`` uses the first day only (for tests and a first look). A week takes a few
-minutes (Tables 3 and 4 are ~16 simulations of the whole record); a progress bar follows.
+``quick=True`` uses the first day only, and the front, the recommended setting and the wear on
+its first 6 h at dt 0.05 s (the page says so). A week takes many minutes without it (Tables 3
+and 4 are ~16 simulations of the whole record); a progress bar follows.
 """
 
 from __future__ import annotations
