@@ -73,11 +73,12 @@ def test_report_html_is_one_self_contained_page(gap_csv, tmp_path, capsys, kept_
                  "5. Tables 3 and 4", "6. Spectrum", "7. Hour-long traces"):
         assert head in page
     imgs = re.findall(r"<img [^>]*src=[\"']([^\"']+)[\"']", page)
-    assert len(imgs) == 6 and all(s.startswith("data:image/png;base64,") for s in imgs)
-    # the Pareto front's static picture (13 x 6.5 in at 120 dpi); Tables 3 and 4 (13 x 8 in),
-    # spectrum (13 x 4.8 in), two traces (11 x 8 in) at 110 dpi
-    assert [_png_size(s) for s in imgs] == [(1560, 780), (1430, 880), (1430, 880), (1430, 528),
-                                            (1210, 880), (1210, 880)]
+    assert len(imgs) == 7 and all(s.startswith("data:image/png;base64,") for s in imgs)
+    # the Pareto front's static picture (13 x 6.5 in at 120 dpi); the wear histograms
+    # (13 x 4.6 in), Tables 3 and 4 (13 x 8 in), spectrum (13 x 4.8 in), two traces (11 x 8 in)
+    # at 110 dpi
+    assert [_png_size(s) for s in imgs] == [(1560, 780), (1430, 506), (1430, 880), (1430, 880),
+                                            (1430, 528), (1210, 880), (1210, 880)]
     # nothing outside the inline scripts (plotly.js) names a web address
     assert "http" not in re.sub(r"<script>.*?</script>", "", page, flags=re.S)
     # the header: the command line that made it and the period
@@ -92,7 +93,7 @@ def test_report_html_is_one_self_contained_page(gap_csv, tmp_path, capsys, kept_
 
 def _figures_draw_the_results(figs, res):
     """The report's figures drawn from its results: read back from their artists."""
-    assert len(figs) == 6
+    assert len(figs) == 7
     # the front of the JSON file, joined in order of distance and labelled with its labels
     ax = _titled(figs, "Pareto front").axes[0]
     assert ax.lines[0].get_xydata().ravel().tolist() == pytest.approx([5, 60, 8, 52, 10, 50])
@@ -106,6 +107,11 @@ def _figures_draw_the_results(figs, res):
     tr = res["traces"]["trace_default"]
     gvo = _titled(figs, tr["label"]).axes[1].lines[1].get_ydata()
     assert len(gvo) >= 3600 and np.std(gvo) == pytest.approx(tr["gvo_std_pct"], rel=1e-9)
+    # the wear histogram: one bar per bin from the first to the last non-empty one, the counts
+    counts = res["wear"]["default"]["gvo"]["range_histogram"]["counts"]
+    used = [k for k, c in enumerate(counts) if c]
+    bars = [b.get_height() for b in _titled(figs, "Rainflow cycle ranges").axes[0].patches]
+    assert bars == counts[used[0]:used[-1] + 1]
     # the spectrum marks the dominant period
     spec = _titled(figs, "Single-sided amplitude spectrum").axes[1]
     assert spec.texts[0].get_text().startswith(f"dominant {res['dominant_period_s']:.1f} s")
