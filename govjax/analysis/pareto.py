@@ -35,16 +35,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
 from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from ..data import records as data
 from ..model.governor import GovernorParams
 from ..paper import tables as paper
 from ..model.numerics import Numerics
-from ..data.segments import segments_of
 from . import baselines as base_methods
 from . import fcr
 from .tuning.constraints import Constraints, check_constraints
@@ -408,11 +405,12 @@ def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
                 iterations=iterations, cost=cost, time_s=time.time() - t_begin, default=ref)
 
 
-def choose(points: list, default: dict) -> Optional[dict]:
-    """What a user would pick first: the least GV travel with a frequency std no worse than the
-    default's (None when no point has that)."""
+def choose(points: list, default: dict, key: str = "distance_pu") -> Optional[dict]:
+    """What a user would pick first: the least wear (``key``: the objective's exact figure, GV
+    travel by default) with a frequency std no worse than the default's (None when no point has
+    that)."""
     ok = [p for p in points if p["freq_std_hz"] <= default["freq_std_hz"] * (1 + 1e-9)]
-    return min(ok, key=lambda p: p["distance_pu"]) if ok else None
+    return min(ok, key=lambda p: p[key]) if ok else None
 
 
 MATCH_PCT = 2.0
@@ -420,7 +418,7 @@ MATCH_PCT = 2.0
 much below the front's line (linear between the two front points around its std)."""
 
 
-def _against_line(d: dict, x, fr, order) -> list:
+def _against_line(d: dict, x, fr, order, wear: str = "distance") -> list:
     """A paper point ``x`` (distance, std) inside the front's std range against the front's line
     there: sets ``front_distance_at_its_std_pu``, ``gap_pct`` and ``matched`` in ``d``; returns
     the reason it is not dominated."""
@@ -431,7 +429,7 @@ def _against_line(d: dict, x, fr, order) -> list:
     d["matched"] = bool(d["gap_pct"] >= -MATCH_PCT)
     a, b = int(order[max(j - 1, 0)]) + 1, int(order[min(j, len(order) - 1)]) + 1
     if d["matched"] and d["gap_pct"] >= 0:
-        return [f"matched: {d['gap_pct']:.1f} % more distance than the front's line between "
+        return [f"matched: {d['gap_pct']:.1f} % more {wear} than the front's line between "
                 f"points {a} and {b} at its std, but between them (no single point has both its "
                 "std and its distance)"]
     if d["matched"]:
@@ -442,20 +440,22 @@ def _against_line(d: dict, x, fr, order) -> list:
             f"and {b}"]
 
 
-def compare_paper(points: list, paper_pts: list) -> list:
-    """For each paper setting: which front points dominate it, or why none does."""
+def compare_paper(points: list, paper_pts: list, key: str = "distance_pu") -> list:
+    """For each paper setting: which front points dominate it in (wear ``key``, std), or why
+    none does."""
     out = []
-    fr = np.array([[p["distance_pu"], p["freq_std_hz"]] for p in points]).reshape(-1, 2)
+    fr = np.array([[p[key], p["freq_std_hz"]] for p in points]).reshape(-1, 2)
     order = np.argsort(fr[:, 1]) if len(fr) else np.array([], int)
     for q in paper_pts:
-        x = np.array([q["distance_pu"], q["freq_std_hz"]])
+        x = np.array([q[key], q["freq_std_hz"]])
         dom = [int(i) for i in range(len(fr)) if dominates(fr[i], x)]
         d = dict(label=q["label"], short=q["short"], in_space=q["in_space"],
                  dominated_by=dom, dominated=bool(dom))
         if not dom:
             why = []
             if len(fr) and fr[:, 1].min() <= x[1] <= fr[:, 1].max():
-                why = _against_line(d, x, fr, order)
+                why = _against_line(d, x, fr, order,
+                                    "distance" if key == "distance_pu" else key)
             else:
                 d["matched"] = False
             if not q["in_space"]:
@@ -488,8 +488,8 @@ def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float) -> dict:
     """Hypervolume of each named front (lists of exact points) in relative units (distance and
     std as fractions of the default's) within the common region std <= ``std_max_rel``, with the
     reference point's distance 5 % of the range beyond the worst distance of any front there."""
-    ref = problem.reference()
-    rel = {k: np.array([[p["distance_pu"] / ref["distance_pu"],
+    ref, key = problem.reference(), problem.objective.key
+    rel = {k: np.array([[p[key] / ref[key],
                          p["freq_std_hz"] / ref["freq_std_hz"]] for p in v]).reshape(-1, 2)
            for k, v in fronts.items()}
     inside = np.concatenate([r[r[:, 1] <= std_max_rel] for r in rel.values()])
@@ -497,9 +497,9 @@ def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float) -> dict:
     d_min = inside[:, 0].min() if len(inside) else 0.0
     ref_pt = np.array([d_max + HV_MARGIN * (d_max - d_min), std_max_rel])
     out = dict(reference_point_rel=ref_pt.tolist(),
-               reference_point=dict(distance_pu=float(ref_pt[0] * ref["distance_pu"]),
-                                    freq_std_hz=float(ref_pt[1] * ref["freq_std_hz"])),
-               units="relative: (distance / default's) x (std / default's)", values={})
+               reference_point={key: float(ref_pt[0] * ref[key]),
+                                "freq_std_hz": float(ref_pt[1] * ref["freq_std_hz"])},
+               units=f"relative: ({key} / default's) x (std / default's)", values={})
     for k, r in rel.items():
         out["values"][k] = hypervolume_2d(r, ref_pt)
     return out
@@ -523,7 +523,7 @@ def _run_baselines(problem: Problem, names: Sequence[str], budget: int, seed: in
         fronts[name] = bf
         results[name] = dict(
             method=b["method"], simulations=b["simulations"], budget=budget, front=bf,
-            all_points=[dict(distance_pu=e["distance_pu"], freq_std_hz=e["freq_std_hz"])
+            all_points=[{k: e[k] for k in ("distance_pu", "freq_std_hz", problem.objective.key)}
                         for e in b["exact"]],
             time_s=time.time() - tb,
             **{k: b[k] for k in ("rejected", "generations", "pop_size", "seed") if k in b})
@@ -559,8 +559,10 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
                bounds=problem.space.as_dict(), constraints=problem.constraints.as_dict(),
                fcr=problem.constraints.fcr, proxy=problem.proxy_info(), cost=fr["cost"],
                time_s=dict(front=fr["time_s"], paper_points=t_paper), iterations=iterations)
-    res["chosen"] = choose(fr["points"], ref)
-    res["paper_comparison"] = compare_paper(fr["points"], paper_pts)
+    key = problem.objective.key
+    res["objective"] = problem.objective.as_dict()
+    res["chosen"] = choose(fr["points"], ref, key)
+    res["paper_comparison"] = compare_paper(fr["points"], paper_pts, key)
     budget = int(math.ceil(fr["cost"]["full_simulation_equivalents"]))
     fronts = {"gradient": fr["points"]}
     if baselines:
@@ -572,33 +574,3 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
     res["time_s"]["total"] = time.time() - t0
     res["counts_total"] = dict(problem.counts)
     return res
-
-
-# ============================================================================ for govjax report
-def report_front(record, quick: bool = False, progress: bool = False, plant=None) -> list:
-    """The Pareto front of ``record`` for ``govjax report`` (a list of points with
-    ``distance_pu``, ``freq_std_hz``, ``settings`` and ``label``).
-
-    The longest segment of a segmented record is used. ``quick``: its first 6 h, dt 0.05 s, a
-    3-point front without tune's point at the default's std (a first look, seconds); otherwise the default 12-point front with the default
-    numerics (minutes on a week). ``plant`` (``model.plant.Plant``; default Tables 1-2): the
-    constants and the in-service settings the front is simulated with."""
-    from ..model.plant import DEFAULT_PLANT, simulation_kwargs
-
-    rec = max(segments_of(record), key=lambda s: s.duration_s)
-    n_points, iterations, numerics, proxy = 12, 30, Numerics(), Proxy()
-    if quick:
-        if rec.duration_s > 6 * 3600:
-            rec = rec.slice(0, 6 * 3600)
-        n_points, iterations = 3, 6
-        numerics = Numerics(dt=0.05)
-        proxy = Proxy(days=None, window_s=6 * 3600.0)
-    df, scan_interp, _ = data.input_for_scan(rec, "auto")
-    numerics = replace(numerics, input_interp=scan_interp)
-    problem = Problem(df, interval_s=rec.interval_s, numerics=numerics, proxy=proxy,
-                      progress=progress,
-                      **simulation_kwargs(DEFAULT_PLANT if plant is None else plant))
-    res = pareto(df, n_points=n_points, iterations=iterations, problem=problem,
-                 tune_point=not quick)
-    return [dict(distance_pu=p["distance_pu"], freq_std_hz=p["freq_std_hz"],
-                 settings=p["settings"], label=str(i + 1)) for i, p in enumerate(res["points"])]

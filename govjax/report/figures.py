@@ -168,11 +168,12 @@ def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz
         result = dict(points=list(result))
     plt = pyplot()
     k = dict(Hz=1.0, mHz=1e3)[unit]
+    key = (result.get("objective") or {}).get("figure", "distance_pu")
     fig, ax = plt.subplots(figsize=(13, 6.5))
     for name, b in (result.get("baselines") or {}).items():
-        allp = np.array([[e["distance_pu"], e["freq_std_hz"] * k]
-                         for e in b["all_points"]]).reshape(-1, 2)
-        fr = np.array(sorted([[p["distance_pu"], p["freq_std_hz"] * k]
+        allp = np.array([[e[key], e["freq_std_hz"] * k]
+                         for e in b["all_points"] if key in e]).reshape(-1, 2)
+        fr = np.array(sorted([[p[key], p["freq_std_hz"] * k]
                               for p in b["front"]])).reshape(-1, 2)
         color = "tab:gray" if "random" in name else "tab:purple"
         ax.scatter(allp[:, 0], allp[:, 1], s=6, color=color, alpha=0.25, zorder=1)
@@ -181,7 +182,7 @@ def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz
                     label=f"{b['method']}: front of {b['simulations']} full simulations "
                           f"(HV {b['hypervolume']:.3f})")
     pts = result["points"]
-    fr = np.array([[float(p["distance_pu"]), float(p["freq_std_hz"]) * k]
+    fr = np.array([[float(p[key]), float(p["freq_std_hz"]) * k]
                    for p in pts]).reshape(-1, 2)
     hv = result.get("hypervolume", {}).get("values", {}).get("gradient")
     lab = f"gradient front ({len(pts)} points)"
@@ -193,7 +194,7 @@ def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz
     paper_labels = [(x, y, str(p.get("label") or i + 1), "tab:blue")
                     for i, (p, (x, y)) in enumerate(zip(pts, fr))]
     for q in result.get("paper", []):
-        x, y = q["distance_pu"], q["freq_std_hz"] * k
+        x, y = q[key], q["freq_std_hz"] * k
         marker = "*" if q["short"] == "default" else ("s" if q["table"] == 3 else "^")
         color = "black" if q["short"] == "default" else ("tab:red" if q["table"] == 3 else
                                                          "tab:orange")
@@ -202,16 +203,17 @@ def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz
                    facecolors=color if filled else "white", edgecolors=color, linewidths=1.5)
         txt = q["short"] + (f" ({fcr_name} ok)" if fcr_name and q.get("fcr_passed") else "")
         paper_labels.append((x, y, txt, color))
+    d = result.get("default")
     pick = result.get("chosen")
     if pick:
-        ax.scatter([pick["distance_pu"]], [pick["freq_std_hz"] * k], s=380, facecolors="none",
+        ax.scatter([pick[key]], [pick["freq_std_hz"] * k], s=380, facecolors="none",
                    edgecolors="tab:green", linewidths=2.5, zorder=7,
-                   label=f"recommended: least travel at the default's std or better "
-                         f"({pick['distance_pct'] - 100:+.1f} % distance)")
-    d = result.get("default")
+                   label=f"recommended: least wear at the default's std or better "
+                         f"({100 * pick[key] / d[key] - 100 if d else pick['distance_pct'] - 100:+.1f} "
+                         f"% {'distance' if key == 'distance_pu' else key})")
     if d:
         ax.axhline(d["freq_std_hz"] * k, color="black", lw=0.7, ls=":", zorder=0)
-        ax.axvline(d["distance_pu"], color="black", lw=0.7, ls=":", zorder=0)
+        ax.axvline(d[key], color="black", lw=0.7, ls=":", zorder=0)
     from matplotlib.lines import Line2D
 
     handles, labels = ax.get_legend_handles_labels()
@@ -224,7 +226,10 @@ def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz
                             label=f"hollow: fails {fcr_name} (simulated tests)"))
     ax.legend(handles + extra, labels + [e.get_label() for e in extra], fontsize=8,
               loc="upper left", bbox_to_anchor=(1.01, 1.0), framealpha=0.9)
-    ax.set_xlabel("GV movement distance [strokes]  (governor driven by the measured frequency)")
+    ax.set_xlabel(("GV movement distance [strokes]" if key == "distance_pu" else
+                   f"GVO rainflow damage sum {key} [pu^M]" if key.startswith("damage")
+                   else "GV movements [count]")
+                  + "  (governor driven by the measured frequency)")
     ax.set_ylabel(f"frequency standard deviation [{unit}]  (closed-loop Nordic model)")
     nu = result.get("numerics")
     ttl = title or "Pareto front: guide-vane travel against frequency quality"
@@ -234,7 +239,7 @@ def pareto_front(result, path: str, title: Optional[str] = None, unit: str = "Hz
                 f"tuned: {', '.join(result.get('params', []))}")
     ax.set_title(ttl, fontsize=10)
     # keep the view on the front and the paper points (baselines' outliers clipped)
-    xs = np.concatenate([fr[:, 0], [q["distance_pu"] for q in result.get("paper", [])]])
+    xs = np.concatenate([fr[:, 0], [q[key] for q in result.get("paper", [])]])
     ys = np.concatenate([fr[:, 1], [q["freq_std_hz"] * k for q in result.get("paper", [])]])
     if len(xs):
         dx, dy = xs.max() - xs.min(), ys.max() - ys.min()

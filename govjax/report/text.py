@@ -58,15 +58,25 @@ def format_front(res: dict) -> str:
     """The text of ``govjax pareto``: the front, the dropped points, the chosen one, the
     paper's settings against the front, its cost and hypervolumes."""
     d = res["default"]
+    key = res.get("objective", {}).get("figure", "distance_pu")
+    wear = key != "distance_pu"
+
+    def wear_col(p):
+        return f" {p[key]:>11.4g} {100 * p[key] / d[key]:>6.1f}" if wear else ""
+
     lines = [f"Pareto front ({len(res['points'])} points; std range "
              f"{res['std_range_pct'][0]:.1f}-{res['std_range_pct'][1]:.1f} % of the default's "
              f"{d['freq_std_hz']:.5f} Hz; default distance {d['distance_pu']:.3f} strokes, "
-             f"{d['movements']:.0f} movements):",
-             f"{'#':>2} {'distance':>10} {'%':>6} {'movements':>9} {'std Hz':>8} {'%':>6} "
+             f"{d['movements']:.0f} movements"
+             + (f"; wear minimised: {res['objective']['objective']} ({key}), default "
+                f"{d[key]:.4g}" if wear else "") + "):",
+             f"{'#':>2} {'distance':>10} {'%':>6} {'movements':>9}"
+             + (f" {key:>11} {'%':>6}" if wear else "") + f" {'std Hz':>8} {'%':>6} "
              f"{'T_r s':>6}  settings"]
     for i, p in enumerate(res["points"]):
         lines.append(f"{i + 1:>2} {p['distance_pu']:>10.3f} {p['distance_pct']:>6.1f} "
-                     f"{p['movements']:>9.0f} {p['freq_std_hz']:>8.5f} {p['freq_std_pct']:>6.1f} "
+                     f"{p['movements']:>9.0f}{wear_col(p)} {p['freq_std_hz']:>8.5f} "
+                     f"{p['freq_std_pct']:>6.1f} "
                      f"{p['response_time_s']:>6.1f}  {settings_text(p['settings'], digits=4)}"
                      + (f"; {res['fcr']} ok" if res.get("fcr") and p["constraints"].get(
                          "fcr", {}).get("passed") else ""))
@@ -75,16 +85,18 @@ def format_front(res: dict) -> str:
                      f"std {p['freq_std_hz']:.5f}: {settings_text(p['settings'], digits=4)}")
     c = res.get("chosen")
     if c:
-        lines.append(f"chosen (least travel at the default's std or better): "
-                     f"{settings_text(c['settings'], digits=4)}: distance "
+        lines.append(f"chosen (least {key if wear else 'travel'} at the default's std or "
+                     f"better): {settings_text(c['settings'], digits=4)}: distance "
                      f"{c['distance_pct'] - 100:+.1f} %, "
+                     + (f"{key} {100 * c[key] / d[key] - 100:+.1f} %, " if wear else "") +
                      f"std {c['freq_std_pct'] - 100:+.2f} %")
     lines.append("paper settings:")
     for q, cmp_ in zip(res["paper"], res["paper_comparison"]):
         status = ("dominated by point(s) " + ",".join(str(i + 1) for i in cmp_["dominated_by"])
                   if cmp_["dominated"] else "not dominated: " + cmp_["why_not_dominated"])
         lines.append(f"  {q['short']:<18} distance {q['distance_pu']:8.3f} ({q['distance_pct']:6.1f} %)"
-                     f" std {q['freq_std_hz']:.5f} ({q['freq_std_pct']:6.1f} %)"
+                     + (f" {key} {q[key]:.4g} ({100 * q[key] / d[key]:6.1f} %)" if wear else "")
+                     + f" std {q['freq_std_hz']:.5f} ({q['freq_std_pct']:6.1f} %)"
                      + (f" {res['fcr']} {'pass' if q.get('fcr_passed') else 'fail'}"
                         if res.get("fcr") else "") + f"  {status}")
     cost = res["cost"]

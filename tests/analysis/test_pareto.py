@@ -292,3 +292,16 @@ def test_tune_under_fcr_n_finds_a_compliant_setting(small):
     fc = res["constraints"]["fcr"]
     assert fc["linear_passed"] and fc["simulated_passed"] and fc["passed"]
     assert res["stable"]
+
+
+def test_choose_and_compare_follow_the_wear_objective():
+    """Under a damage objective the least-wear point is the least damage, not the least
+    distance, and dominance is judged in (damage, std)."""
+    pts = [dict(distance_pu=d, damage_sum_m3=m, freq_std_hz=s)
+           for d, m, s in [(1.0, 5.0, 0.09), (2.0, 1.0, 0.09), (0.5, 9.0, 0.12)]]
+    assert PT.choose(pts, dict(freq_std_hz=0.1)) is pts[0]
+    assert PT.choose(pts, dict(freq_std_hz=0.1), "damage_sum_m3") is pts[1]
+    q = dict(label="q", short="q", in_space=True, feasible=True, distance_pu=1.5,
+             damage_sum_m3=2.0, freq_std_hz=0.095)
+    assert PT.compare_paper(pts, [q])[0]["dominated_by"] == [0]
+    assert PT.compare_paper(pts, [q], "damage_sum_m3")[0]["dominated_by"] == [1]

@@ -162,9 +162,9 @@ def test_data_inspect_json_keys(gap_csv, capsys):
     assert cli.main(["data", "inspect", str(gap_csv), "--unit", "hz"]) == 0
     text = capsys.readouterr().out
     assert "unit: hz (given)" in text and "(split)" in text
-    assert cli.main(["data", "inspect", str(gap_csv), "--unit", "mhz-deviation"]) == 0
-    assert "warning: unit given as 'mhz-deviation', but the values look like 'hz'" in \
-        capsys.readouterr().out
+    # Hz values given as a deviation in mHz would read as a near-perfect 50 Hz: refused
+    assert cli.main(["data", "inspect", str(gap_csv), "--unit", "mhz-deviation"]) == 2
+    assert "absolute frequency in Hz" in capsys.readouterr().err
     assert cli.main(["data", "inspect", str(gap_csv), "--unit", "hz-deviation"]) == 2
     assert "plausible band" in capsys.readouterr().err
 
