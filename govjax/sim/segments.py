@@ -63,8 +63,12 @@ def merge_results(results: Sequence, counts: Sequence[float]):
                                     for r, c in zip(results, counts)])
     _, m_me, s_me = merge_mean_std([(c, -r.measured_mean_offset_hz, r.measured_std_hz)
                                     for r, c in zip(results, counts)])
+    # minutes outside the band and the damage proxy are sums over the segments too (NaN where
+    # a segment did not count them)
     return SimResult(add("distance_pu"), add("movements"), add("raw_distance_pu"),
-                     -m_cl, s_cl, -m_me, s_me, add("duration_s"))
+                     -m_cl, s_cl, -m_me, s_me, add("duration_s"),
+                     add("freq_minutes_outside_band"), add("measured_minutes_outside_band"),
+                     add("damage_proxy"))
 
 
 def simulate_segments(rec, params=None, *, interp: str = "auto", numerics=None,

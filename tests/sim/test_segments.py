@@ -114,3 +114,14 @@ def test_cli_trace_and_spectrum_pick_a_segment(gap_file, capsys, tmp_path):
     assert "inside one segment" in capsys.readouterr().err
     assert cli.main(["spectrum", "--data", str(gap_file), "--json", "--no-progress"]) == 0
     assert "longest" in json.loads(capsys.readouterr().out)["data"]["segment_used"]
+
+
+def test_merged_segments_sum_their_minutes_outside_the_band_and_damage_proxy():
+    from govjax.sim.drivers import SimResult
+    from govjax.sim.segments import merge_results
+
+    a = SimResult(1.0, 2, 1.0, 0.0, 0.01, 0.0, 0.01, 60.0, 1.5, 2.0, 0.25)
+    b = SimResult(2.0, 3, 2.0, 0.0, 0.01, 0.0, 0.01, 120.0, 0.5, 1.0, 0.5)
+    m = merge_results([a, b], [60, 120])
+    assert (m.freq_minutes_outside_band, m.measured_minutes_outside_band,
+            m.damage_proxy, m.duration_s) == (2.0, 3.0, 0.75, 180.0)
