@@ -27,11 +27,13 @@ measured week of ``../shared/data``).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from . import (calibrate, data, fcr, gvo, pareto, plant, report, reproduce, simulate,
                spectrum, trace, tune)
-from .options import CLIError, common_options
+from .._json import jsonable
+from .options import CLIError, UnstableError, common_options
 
 # one module per command, in the order ``govjax --help`` lists them; each has register(sub, common)
 COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, pareto, plant,
@@ -41,10 +43,19 @@ COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="govjax", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--debug", action="store_true",
+                    help="show the Python traceback of an unexpected error (any position)")
+    ap.add_argument("--no-cache", action="store_true",
+                    help="do not use the compilation cache for this run (folder: "
+                         "$GOVJAX_CACHE_DIR, 'off' turns it off; default "
+                         "$XDG_CACHE_HOME/govjax/jax or ~/.cache/govjax/jax)")
     sub = ap.add_subparsers(dest="command", required=True)
     for mod in COMMANDS:
         mod.register(sub, common_options)
     return ap
+
+
+GLOBAL_FLAGS = ("--debug", "--no-cache")
 
 
 _PY_TO_CLI = (("max_gap_s=", "--max-gap "), ("allow_long_gaps=True", "--allow-long-gaps"),
@@ -58,14 +69,44 @@ def _cli_words(msg: str) -> str:
     return msg
 
 
+def _one_line(msg: str) -> str:
+    return " ".join(msg.split())
+
+
+def _global_flags(argv):
+    """(argv without the global flags, the flags given): they are read at any position."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    given = {f for f in GLOBAL_FLAGS if f in argv}
+    return [a for a in argv if a not in GLOBAL_FLAGS], given
+
+
 def main(argv=None) -> int:
+    argv, flags = _global_flags(argv)
     ap = build_parser()
     args = ap.parse_args(argv)
+    args.debug, args.no_cache = "--debug" in flags, "--no-cache" in flags
+    from .cache import cache_dir, enable
+
+    enable(None if args.no_cache else cache_dir())
     try:
         args.func(args)
+    except UnstableError as e:
+        if getattr(args, "json", False) in (True, "-"):
+            print(json.dumps(jsonable(e.result), indent=2, allow_nan=False))
+        print(f"govjax {args.command}: {_one_line(str(e))}", file=sys.stderr)
+        return 3
     except (ValueError, OSError, CLIError, ImportError) as e:
-        print(f"govjax {args.command}: error: {_cli_words(str(e))}", file=sys.stderr)
+        if args.debug:
+            raise
+        print(f"govjax {args.command}: error: {_one_line(_cli_words(str(e)))}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"govjax {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:   # noqa: BLE001 -- the one place that turns any failure into a line
+        if args.debug:
+            raise
+        print(f"govjax {args.command}: internal error: {type(e).__name__}: {_one_line(str(e))} "
+              "(run again with --debug to see the traceback, and report it)", file=sys.stderr)
+        return 1
     return 0
-
-

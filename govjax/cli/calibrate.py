@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-from ..analysis.calibrate import BOUNDS, FIT_NAMES, FitOptions, align, calibrate
-from ..data.gvo import read_gvo
-from ..data.records import DataError
+from .choices import FIT_BOUNDS as BOUNDS, FIT_ITERATIONS, FIT_NAMES, FIT_STARTS
+from .options import add_force_option, check_outputs
 from .options import (add_data_options, add_gvo_options, add_numerics_options, add_plant_options,
                       add_settings_options, emit, load_record, numerics_from, plant_from,
                       settings_from)
 
 
 def _names(text: str):
+    from ..data.records import DataError
+
     names = [x.strip().replace("-", "_") for x in (text or "").split(",") if x.strip()]
     bad = [x for x in names if x not in FIT_NAMES]
     if not names or bad or len(set(names)) != len(names):
@@ -20,6 +21,8 @@ def _names(text: str):
 
 
 def _window(text):
+    from ..data.records import DataError
+
     if not text:
         return None
     try:
@@ -39,9 +42,13 @@ def calibrated_plant(plant, fitted: dict, source: str):
 
 
 def run(args):
+    from ..analysis.calibrate import FitOptions, align, calibrate
+    from ..data.gvo import read_gvo
+    from ..data.records import DataError
     from ..model.plant import plant_dict, plant_to_toml
 
     names = _names(args.fit)
+    check_outputs(args, files={"--out": args.out}, images={"--plot": args.plot})
     if not args.data:
         raise DataError("give the measured frequency of the same period with --data FREQ_FILE")
     g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
@@ -108,15 +115,15 @@ def register(sub, common) -> None:
     c.add_argument("--jump", type=float, default=0.005, metavar="PU",
                    help="a GVO step larger than this in one output step is a setpoint change: "
                         "a new offset from there (default 0.005 pu)")
-    c.add_argument("--starts", type=int, default=FitOptions().starts,
-                   help=f"starts of the gradient search (default {FitOptions().starts})")
-    c.add_argument("--iterations", type=int, default=FitOptions().iterations,
-                   help=f"Adam steps per start (default {FitOptions().iterations})")
+    c.add_argument("--starts", type=int, default=FIT_STARTS,
+                   help=f"starts of the gradient search (default {FIT_STARTS})")
+    c.add_argument("--iterations", type=int, default=FIT_ITERATIONS,
+                   help=f"Adam steps per start (default {FIT_ITERATIONS})")
     c.add_argument("--out", metavar="FILE.toml", help="write the calibrated plant file here")
     c.add_argument("--plot", metavar="FILE.png",
                    help="write measured vs fitted GVO and the residual here")
     c.add_argument("--plot-window", metavar="START,LENGTH",
                    help="window of the plot [s from the first fitted sample] (default 0,600)")
     add_data_options(p), add_plant_options(p), add_settings_options(p)
-    add_numerics_options(p), common(p)
+    add_numerics_options(p), common(p), add_force_option(p)
     p.set_defaults(func=run)

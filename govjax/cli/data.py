@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from ..data.inspect import summary, summary_text
-from ..data.readers import read_frequency
 from .options import add_reader_options, emit, read_options
 
 
 def run(args):
+    from ..data.inspect import summary, summary_text
+    from ..data.readers import read_frequency
+
     src = args.files if len(args.files) > 1 else args.files[0]
     kw = read_options(args)
     rec = read_frequency(src, start=args.start, end=args.end, **kw)

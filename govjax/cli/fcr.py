@@ -10,25 +10,20 @@ import argparse
 import json
 
 from .._json import jsonable
-from ..analysis.fcr import (PRODUCTS, RAMP_READINGS, REQ4_INTEGRANDS, T_FME_S, assess,
-                            paper_summary)
-from ..analysis.fcr import logs as fcr_logs
-from ..model.governor import Mechanics
-from ..model.plant import plant_dict
-from ..model.turbine import HydroTurbine
-from ..report.fcr_text import format_log_result, format_report, format_summary
-from .options import add_plant_options, add_settings_options, plant_from, settings_from
+from .choices import (BACKLASH_PU, FCR_LOG_TESTS, FCR_PRODUCTS, RAMP_READINGS, REQ4_INTEGRANDS,
+                      T_FME_S)
+from .options import (add_force_option, add_plant_options, add_settings_options, check_outputs,
+                      plant_from, settings_from)
 
 
 def add_arguments(p: argparse.ArgumentParser, with_json: bool = True) -> None:
-    m = Mechanics()
     add_settings_options(p)
     g = p.add_argument_group("mechanics")
-    g.add_argument("--by", type=float, help=f"backlash total width By [pu] (the plant's; {m.by})")
+    g.add_argument("--by", type=float, help=f"backlash total width By [pu] (the plant's; {BACKLASH_PU})")
     p.add_argument("--tw", type=float, metavar="S",
                    help="turbine water time constant Tw [s] (the plant's; 1.5; 0 = ideal turbine)")
     add_plant_options(p, has_by_tw=True)
-    p.add_argument("--product", choices=sorted(PRODUCTS), default="fcr-n")
+    p.add_argument("--product", choices=FCR_PRODUCTS, default="fcr-n")
     p.add_argument("--dt", type=float, default=0.01, help="integration step of the tests [s] (0.01)")
     p.add_argument("--plot", metavar="OUT.png", help="write the Nyquist / performance / test plot")
     p.add_argument("--paper-tables", action="store_true",
@@ -54,11 +49,12 @@ def add_arguments(p: argparse.ArgumentParser, with_json: bool = True) -> None:
     g.add_argument("logs", nargs="*", metavar="evaluate LOG",
                    help="'evaluate' and the CSV logs of a unit's tests (time_s, frequency_hz, "
                         "power_mw or power_pu), evaluated instead of simulated tests")
-    g.add_argument("--test", choices=fcr_logs.TESTS, default=None,
+    g.add_argument("--test", choices=FCR_LOG_TESTS, default=None,
                    help="which test the logs hold (with evaluate): sine (several files or one), "
                         "steps (FCR-N) or ramps (FCR-D)")
     g.add_argument("--write-logs", metavar="DIR",
                    help="write the simulated tests as CSV logs into DIR")
+    add_force_option(p)
     if with_json:
         p.add_argument("--json", action="store_true", help="print the result as JSON")
 
@@ -76,6 +72,13 @@ def register(subparsers, common=None):
 
 def run(args) -> dict:
     """Handler of ``govjax fcr``: returns the JSON-able result; prints JSON or a table."""
+    from ..analysis.fcr import assess, paper_summary
+    from ..analysis.fcr import logs as fcr_logs
+    from ..model.turbine import HydroTurbine
+    from ..report.fcr_text import format_report, format_summary
+
+    check_outputs(args, images={"--plot": args.plot},
+                  dirs={"--write-logs": (args.write_logs, _logs_there(args.write_logs))})
     if args.tw is not None and not args.tw >= 0:
         raise ValueError(f"--tw {args.tw} must be >= 0 s (water time constant; 0 = ideal turbine)")
     ideal = args.tw == 0
@@ -129,6 +132,9 @@ def run(args) -> dict:
 def _evaluate_logs(args, bp: float) -> dict:
     """``govjax fcr evaluate LOG...``: the requirements of measured logs, the power normalised
     by the droop ``bp`` (``--bp``, else the plant's in-service droop)."""
+    from ..analysis.fcr import logs as fcr_logs
+    from ..report.fcr_text import format_log_result
+
     if args.logs[0] != "evaluate" or len(args.logs) < 2:
         raise ValueError("give the logs as 'govjax fcr evaluate LOG... --test sine|steps|ramps'")
     if args.test is None:
@@ -143,8 +149,22 @@ def _evaluate_logs(args, bp: float) -> dict:
     return res
 
 
+def _logs_there(folder) -> list:
+    """The simulated tests' logs (sine_T*.csv, steps.csv, ramps.csv) already in ``folder``."""
+    import glob
+    import os
+
+    if not folder:
+        return []
+    pats = ("sine_T*.csv", "steps.csv", "ramps.csv")
+    return [os.path.basename(f) for pat in pats
+            for f in sorted(glob.glob(os.path.join(glob.escape(folder), pat)))]
+
+
 def _plant_json(plant, ideal_turbine: bool) -> dict:
     """The ``plant`` object; with --tw 0 the tests' turbine is ideal (Tw 0 s)."""
+    from ..model.plant import plant_dict
+
     d = plant_dict(plant)
     if ideal_turbine:
         d["turbine"]["tw_s"] = 0.0

@@ -4,17 +4,17 @@ from __future__ import annotations
 
 from typing import Optional
 
-from ..analysis.gvo import DEFAULT_THRESHOLDS, PAPER_THRESHOLD, compare, gvo_summary
-from ..data.records import DataError
-from ..data.gvo import read_gvo
-from ..model.plant import plant_dict
-from ..report.figures import plot_compare, plot_sweep
+from .choices import PAPER_THRESHOLD
 from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
                       load_record, numerics_from, settings_from)
-from .options import add_gvo_options, add_plant_options, plant_from
+from .options import add_force_option, add_gvo_options, add_plant_options, check_outputs
+from .options import plant_from
 
 
 def _thresholds(text: Optional[str]):
+    from ..analysis.gvo import DEFAULT_THRESHOLDS
+    from ..data.records import DataError
+
     if not text:
         return DEFAULT_THRESHOLDS
     try:
@@ -25,7 +25,12 @@ def _thresholds(text: Optional[str]):
 
 
 def run(args):
+    from ..analysis.gvo import compare, gvo_summary
+    from ..data.gvo import read_gvo
+    from ..model.plant import plant_dict
+    from ..report.figures import plot_compare, plot_sweep
 
+    check_outputs(args, images={"--plot": args.plot, "--compare-plot": args.compare_plot})
     g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
                  unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
                  start=args.gvo_start, end=args.gvo_end)
@@ -83,5 +88,5 @@ def register(sub, common) -> None:
     g.add_argument("--traces", action="store_true", help="with --data: include the traces "
                                                          "in the JSON")
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
-    add_plant_options(p)
+    add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run)

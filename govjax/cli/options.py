@@ -9,13 +9,19 @@ import sys
 from typing import Optional
 
 from .._json import jsonable
-from ..data.pipeline import DUPLICATE_RULES, FORMATS, ORDER_RULES
-from ..data.readers import SPIKE_BAND_HZ
-from ..data.records import DataError
+from .choices import DUPLICATE_RULES, FORMATS, GVO_UNITS, ORDER_RULES, SPIKE_BAND_HZ
 
 
 class CLIError(Exception):
     pass
+
+
+class UnstableError(CLIError):
+    """Settings whose closed loop is unstable (exit status 3); ``result`` is what --json prints."""
+
+    def __init__(self, message: str, result: dict):
+        super().__init__(message)
+        self.result = result
 
 
 def _progress_default() -> bool:
@@ -223,6 +229,8 @@ def add_reader_options(g) -> None:
 
 def read_options(args) -> dict:
     """Keyword arguments of :func:`read_frequency` from parsed CLI options."""
+    from ..data.records import DataError
+
     res = getattr(args, "resample", "auto")
     if isinstance(res, str) and res.lower() not in ("auto", "none", "no"):
         try:
@@ -250,8 +258,6 @@ def common_options(p: argparse.ArgumentParser) -> None:
 
 def add_gvo_options(p: argparse.ArgumentParser):
     """The measured-GVO reading options (``gvo``, ``calibrate``); returns their group."""
-    from ..data.gvo import GVO_UNITS
-
     g = p.add_argument_group("measured GVO")
     g.add_argument("--gvo-column", help="GVO column (default: by name, e.g. 'gvo', 'opening')")
     g.add_argument("--gvo-time-column", help="time column of the GVO file")
@@ -263,3 +269,80 @@ def add_gvo_options(p: argparse.ArgumentParser):
     g.add_argument("--gvo-start", help="start of the GVO period (timestamp or seconds)")
     g.add_argument("--gvo-end", help="end of the GVO period")
     return g
+
+
+IMAGE_SUFFIXES = (".png", ".svg", ".pdf", ".jpg", ".jpeg")
+
+
+def add_force_option(p: argparse.ArgumentParser) -> None:
+    """--force on every command that writes files."""
+    p.add_argument("--force", action="store_true",
+                   help="overwrite files that exist already (default: refuse, so that an "
+                        "earlier run's results are never lost)")
+
+
+def _check_parent(flag: str, path: str) -> None:
+    import os
+
+    parent = os.path.dirname(os.path.abspath(path))
+    while not os.path.exists(parent):       # folders are created; the first existing one
+        parent = os.path.dirname(parent)    # must be a writable folder
+    if not os.path.isdir(parent):
+        raise CLIError(f"{flag} {path}: {parent} is a file, not a folder: choose another path")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise CLIError(f"{flag} {path}: cannot write into {parent} (no permission): choose a "
+                       "folder you can write to")
+
+
+def check_outputs(args, files=None, images=None, dirs=None) -> None:
+    """Check every output path of a command BEFORE it computes (raises CLIError naming the
+    option, the problem and the fix).
+
+    ``files``: {flag: path} of single files; ``images``: the same for plots (the path must end
+    in an image suffix, or the plotting library would add one); ``dirs``: {flag: (folder, names of the files the command writes into it)}. A path
+    that is the wrong kind (a folder given for a file or the reverse) is refused; one that
+    exists already is refused unless --force; the folder that would hold it must be writable."""
+    import os
+
+    force = bool(getattr(args, "force", False))
+    items = [(f, p, False) for f, p in (files or {}).items()]
+    items += [(f, p, True) for f, p in (images or {}).items()]
+    for flag, path, image in items:
+        if not path or path == "-":
+            continue
+        if os.path.isdir(path):
+            raise CLIError(f"{flag} {path}: that is a folder; give a file name inside it "
+                           f"(e.g. {os.path.join(path, 'out.png' if image else 'out')})")
+        if image and os.path.splitext(path)[1].lower() not in IMAGE_SUFFIXES:
+            raise CLIError(f"{flag} {path}: give an image file name ending in "
+                           f"{', '.join(IMAGE_SUFFIXES)} (e.g. {path}.png)")
+        if os.path.exists(path) and not force:
+            raise CLIError(f"{flag} {path} exists already (an earlier result?): pass --force to "
+                           "overwrite it, or choose another name")
+        _check_parent(flag, path)
+    for flag, (folder, names) in (dirs or {}).items():
+        if not folder:
+            continue
+        if os.path.exists(folder) and not os.path.isdir(folder):
+            raise CLIError(f"{flag} {folder}: that is a file, not a folder: give a folder")
+        there = [n for n in names if os.path.exists(os.path.join(folder, n))]
+        if there and not force:
+            raise CLIError(f"{flag} {folder} holds {', '.join(there[:4])}"
+                           + (f" and {len(there) - 4} more" if len(there) > 4 else "")
+                           + " from an earlier run: pass --force to overwrite, or choose "
+                             "another folder")
+        _check_parent(flag, os.path.join(folder, "x"))
+
+
+def result_extras(res: dict, mode: str) -> dict:
+    """Keys every simulated result adds to its indicators: ``freq_mean_hz`` and
+    ``measured_mean_hz`` (the means themselves; ``freq_mean_offset_hz`` is 50 - mean), and in
+    exact mode ``movements`` as the integer it is."""
+    out = {}
+    for mean, off in (("freq_mean_hz", "freq_mean_offset_hz"),
+                      ("measured_mean_hz", "measured_mean_offset_hz")):
+        if res.get(off) is not None:
+            out[mean] = 50.0 - float(res[off])
+    if mode == "exact" and res.get("movements") is not None:
+        out["movements"] = int(round(float(res["movements"])))
+    return out

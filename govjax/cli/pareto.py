@@ -5,10 +5,6 @@ from __future__ import annotations
 import json
 import sys
 
-from ..analysis.pareto import pareto
-from ..model.plant import plant_dict
-from ..report.figures import pareto_front as plot
-from ..report.text import format_front
 from .tune import add_tuner_options, problem_from_args
 
 
@@ -43,15 +39,21 @@ def register(subparsers, common=None):
     p.add_argument("--progress", dest="progress", action="store_true",
                    default=sys.stderr.isatty(), help="show progress bars (default: on a terminal)")
     p.add_argument("--no-progress", dest="progress", action="store_false")
+    cli.add_force_option(p)
     p.set_defaults(func=run)
     return p
 
 
 def run(args) -> dict:
+    from ..analysis.pareto import pareto
+    from ..model.plant import plant_dict
+    from ..report.figures import pareto_front as plot
+    from ..report.text import format_front
     from . import options as cli
 
     if args.points < 2:
         raise ValueError(f"--points {args.points}: a front needs at least 2 points")
+    cli.check_outputs(args, files={"--json": args.json}, images={"--plot": args.plot})
     rec = cli.load_record(args)
     df, numerics, info = cli.prepared_input(args, rec)
     base_names = [b.strip() for b in args.baselines.split(",") if b.strip()]

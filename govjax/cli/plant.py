@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from ..model.plant import plant_dict, plant_to_toml
+from .options import add_force_option, check_outputs
 from .options import add_plant_options, add_settings_options, emit, plant_from, settings_from
 
 
 def run(args):
+    from ..model.plant import plant_dict, plant_to_toml
+
+    check_outputs(args, files={"--out": args.out})
     plant = plant_from(args)
     plant = plant._replace(settings=settings_from(args, plant))  # --kp ... change the file's
     res = plant_dict(plant)
@@ -29,5 +32,5 @@ def register(sub, common) -> None:
     q.add_argument("--out", metavar="FILE.toml", help="write the plant file here")
     add_plant_options(q)
     add_settings_options(q)
-    common(q)
+    common(q), add_force_option(q)
     q.set_defaults(func=run, command="plant show")

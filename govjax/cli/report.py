@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from ..report.page import build_report
-from .options import add_data_options, add_plant_options, emit, load_record, plant_from
+from .options import (add_data_options, add_force_option, add_plant_options, check_outputs, emit,
+                      load_record, plant_from)
 
 
 def run(args):
+    from ..report.page import build_report
+
+    check_outputs(args, dirs={"--out": (args.out, _written(args.out, args.format_out))})
     rec = load_record(args)
     res = build_report(rec, args.out, fmt=args.format_out, quick=args.quick,
                        progress=args.progress, interp=args.input_interp, pareto=args.pareto,
@@ -27,5 +30,16 @@ def register(sub, common) -> None:
     p.add_argument("--input-interp", choices=["auto", "hold", "linear", "change-point"],
                    default="auto", help="input between samples (default auto)")
     add_data_options(p), common(p)
-    add_plant_options(p)
+    add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run)
+
+
+def _written(folder: str, fmt: str) -> list:
+    """Names of the files a report writes into ``folder`` that could be there already."""
+    import glob
+    import os
+
+    pngs = [] if fmt == "html" else [os.path.basename(f) for f in
+                                     sorted(glob.glob(os.path.join(glob.escape(folder),
+                                                                   "report_*.png")))]
+    return [f"report.{fmt}"] + pngs

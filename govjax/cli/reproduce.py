@@ -6,11 +6,8 @@ import json
 import os
 
 from .._json import jsonable
-from ..report.figures import table_chart
-from ..report.tables import markdown
-from ..model.plant import plant_dict
-from .options import (add_data_options, add_numerics_options, add_plant_options, emit,
-                      load_record, numerics_info, plant_from, prepared_input)
+from .options import (add_data_options, add_force_option, add_numerics_options, add_plant_options,
+                      check_outputs, emit, load_record, numerics_info, plant_from, prepared_input)
 
 
 def register(sub, common) -> None:
@@ -18,13 +15,18 @@ def register(sub, common) -> None:
     p.add_argument("--table", type=int, choices=[3, 4], required=True)
     p.add_argument("--out", metavar="DIR", help="write tableN.md, tableN.json and tableN.png here")
     add_data_options(p), add_numerics_options(p, threshold=1e-4), common(p)
-    add_plant_options(p)
+    add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run)
 
 
 def run(args):
+    from ..model.plant import plant_dict
     from ..paper import reproduce
+    from ..report.figures import table_chart
+    from ..report.tables import markdown
 
+    check_outputs(args, dirs={"--out": (args.out, [f"table{args.table}{x}"
+                                                   for x in (".md", ".json", ".png")])})
     rec = load_record(args)
     df, numerics, info = prepared_input(args, rec)
     plant = plant_from(args)

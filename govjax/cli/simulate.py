@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_info, prepared_input, settings_from)
-from ..model.plant import simulation_kwargs
-from .options import add_plant_options, plant_from
+from .options import add_plant_options, plant_from, result_extras
+from .stability import check_linear, check_result
 
 
 def register(sub, common) -> None:
@@ -33,7 +33,7 @@ def register(sub, common) -> None:
 def run(args):
     from ..sim import drivers as simulator
     from ..paper.reproduce import settings_dict
-    from ..model.plant import plant_dict
+    from ..model.plant import plant_dict, simulation_kwargs
 
     rec = load_record(args)
     df, numerics, info = prepared_input(args, rec)
@@ -41,6 +41,8 @@ def run(args):
     p = settings_from(args, plant)
     if args.grad and args.mode != "smooth":
         raise CLIError("--grad needs --mode smooth (exact mode is not differentiable)")
+    check_temperature(args)
+    stability = check_linear(p, plant, numerics.dt)
     if is_segmented(rec):
         from ..sim.segments import simulate_segments
 
@@ -58,8 +60,10 @@ def run(args):
                                mode=args.mode, temperature=args.temperature,
                                progress=args.progress, **simulation_kwargs(plant))
         res = simulator.result_dict(r)
+    check_result(res)
     res.update(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
-               mode=args.mode)
+               mode=args.mode, stable=True, stability=stability)
+    res.update(result_extras(res, args.mode))
     res["plant"] = plant_dict(plant)
     if args.mode == "smooth":
         res["temperature_pu"] = args.temperature
@@ -90,6 +94,14 @@ def run(args):
             for o, gk in res["grad"].items() for k, v in gk.items())
     emit(args, res, text)
     return res
+
+
+def check_temperature(args) -> None:
+    """--temperature is the corner width of smooth mode: a positive finite pu value."""
+    t = args.temperature
+    if args.mode == "smooth" and not (t > 0 and t < 1e300):
+        raise CLIError(f"--temperature {t:g}: the corner width of smooth mode must be a "
+                       "positive number of pu (e.g. --temperature 1e-6)")
 
 
 def _wrt(text: str, known) -> tuple:

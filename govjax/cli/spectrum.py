@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from .options import add_data_options, emit, is_segmented, load_record, scan_input
+from .options import (add_data_options, add_force_option, check_outputs, emit, is_segmented,
+                      load_record, scan_input)
 
 
 def register(sub, common) -> None:
     p = sub.add_parser("spectrum", help="single-sided amplitude spectrum (paper Figure 9)")
     p.add_argument("--out", metavar="PNG", help="write the spectrum plot here")
-    add_data_options(p), common(p)
+    add_data_options(p), common(p), add_force_option(p)
     p.set_defaults(func=run, input_interp="auto")
 
 
@@ -16,6 +17,7 @@ def run(args):
     from ..data import records as data
     from ..report import figures as plots
 
+    check_outputs(args, images={"--out": args.out})
     rec = load_record(args)
     full = rec
     if is_segmented(rec):

@@ -4,12 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..analysis.tuning import (DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE, Constraints, Problem, Proxy,
-                             Space, parse_bounds, parse_params, split_holdout, tune)
-from ..model import governor as gv
-from ..model.plant import plant_dict, simulation_kwargs
-from ..report.text import format_tune
 from . import options as cli
+from .choices import DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE
 
 
 def add_tuner_options(p: argparse.ArgumentParser) -> None:
@@ -37,7 +33,9 @@ def add_tuner_options(p: argparse.ArgumentParser) -> None:
                         "('all' for everything; default 3)")
 
 
-def proxy_from(args) -> Proxy:
+def proxy_from(args):
+    from ..analysis.tuning import Proxy
+
     days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
     if days is not None and not days > 0:
         raise ValueError(f"--proxy-days {args.proxy_days} must be > 0 or 'all'")
@@ -48,6 +46,10 @@ def problem_from_args(args, df, interval_s: float, numerics):
     """The (Problem, start settings) that ``govjax tune`` and ``govjax pareto`` share: the
     settings options are the start and the untuned values; --params, --bounds, the constraints,
     the proxy and the amount weight as given."""
+    from ..analysis.tuning import Constraints, Problem, Space, parse_bounds, parse_params
+    from ..model import governor as gv
+    from ..model.plant import simulation_kwargs
+
     plant = cli.plant_from(args)
     start = cli.settings_from(args, plant)
     gv.validate_settings(start, plant.actuator)
@@ -102,6 +104,10 @@ def register(subparsers, common=None):
 
 
 def run(args) -> dict:
+    from ..analysis.tuning import split_holdout, tune
+    from ..model.plant import plant_dict
+    from ..report.text import format_tune
+
     rec = cli.load_record(args)
     tune_rec, hold_rec = split_holdout(rec, args.holdout_days)
     df, numerics, info = cli.prepared_input(args, tune_rec)

@@ -77,8 +77,21 @@ def as_jnp(p):
     return type(p)(*[jnp.asarray(v, jnp.float64) for v in p])
 
 
+def check_numbers(p) -> None:
+    """TypeError naming the field when a settings or actuator tuple holds something that is not
+    a real number (a string, None, a bool, a complex number): host-side, before any tracing."""
+    import numpy as np
+
+    for k, v in p._asdict().items():
+        a = np.asarray(v) if not isinstance(v, (str, bytes)) and v is not None else None
+        if a is None or isinstance(v, bool) or a.dtype.kind not in "iuf" or a.ndim != 0:
+            raise TypeError(f"{type(p).__name__}.{k} must be a real number, got {v!r} "
+                            f"({type(v).__name__}): e.g. {type(p).__name__}({k}=1.0)")
+
+
 def validate_settings(p: GovernorParams, mech: Mechanics | None = None) -> None:
     """Raise ValueError naming the problem and the fix for settings that make no sense."""
+    check_numbers(p)
     problems = []
     vals = {k: float(v) for k, v in p._asdict().items()}
     for k, v in vals.items():
@@ -99,6 +112,7 @@ def validate_settings(p: GovernorParams, mech: Mechanics | None = None) -> None:
                 f"{k} = {vals[k]} pu is {vals[k] * 50:.3g} Hz: widths are in pu of 50 Hz "
                 "(0.0001 pu = 5 mHz); did you give a percentage or Hz?")
     if mech is not None:
+        check_numbers(mech)
         if mech.ty <= 0:
             problems.append(f"ty = {mech.ty} must be > 0 [s] (servo lag, e.g. 0.25)")
         if mech.by < 0:

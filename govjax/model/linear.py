@@ -68,6 +68,7 @@ def spectral_radii(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechan
 
 
 _radii_jit = jax.jit(spectral_radii, static_argnames=("dt", "mech", "grid"))
+_matrices_jit = jax.jit(step_matrices, static_argnames=("dt", "mech", "grid"))
 
 
 def linear_stability(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechanics(),
@@ -88,3 +89,27 @@ def linear_stability(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mech
                 spectral_radius_governor=rg, decay_rate_per_s=rate,
                 slowest_time_constant_s=(1.0 / rate) if rate > 0 else math.inf,
                 linearisation=f"one step at dt {dt} s, backlash and dead zones at zero width")
+
+
+def least_damped_mode(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechanics(),
+                      grid: GridParams = GridParams()) -> dict:
+    """The least damped mode of the linearised discretised model (``step_matrices``), host-side:
+    the eigenvalue z of largest modulus of the closed loop and of the governor's own droop loop,
+    as the continuous rate s = ln(z)/dt.
+
+    ``loop``: "closed loop" or "governor droop loop"; ``growth_rate_per_s``: Re s (> 0: the
+    mode grows, the setting is unstable); ``time_constant_s``: 1/|Re s|; ``period_s``: 2 pi/|Im s|
+    (None for a real mode); ``spectral_radius``: |z|.
+    """
+    import numpy as np
+
+    found = []
+    for loop, a in zip(("closed loop", "governor droop loop"),
+                       _matrices_jit(gv.as_jnp(p), dt=float(dt), mech=mech, grid=grid)):
+        z = np.linalg.eigvals(np.asarray(a))
+        found.append((loop, z[int(np.argmax(np.abs(z)))]))
+    loop, z = max(found, key=lambda lz: abs(lz[1]))
+    s = complex(np.log(complex(z))) / dt if z != 0 else complex(-math.inf, 0.0)
+    return dict(loop=loop, growth_rate_per_s=s.real, spectral_radius=float(abs(z)),
+                time_constant_s=(1.0 / abs(s.real)) if s.real != 0 else math.inf,
+                period_s=(2 * math.pi / abs(s.imag)) if abs(s.imag) > 1e-12 else None)

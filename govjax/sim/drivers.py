@@ -31,6 +31,15 @@ def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: flo
     setting, or a batch (``GovernorParams`` of 1-D arrays, checked one by one); ``mech``: the
     actuator; ``interval_s`` > 0 [s]. Raises ValueError naming the problem.
     """
+    if not isinstance(params, GovernorParams):
+        raise TypeError(f"params must be a GovernorParams (e.g. GovernorParams(kp=2.0, "
+                        f"ki=0.8333)), got {type(params).__name__}")
+    if not isinstance(mech, Mechanics):
+        raise TypeError(f"mech must be a Mechanics (e.g. Mechanics(ty=0.25)), got "
+                        f"{type(mech).__name__}")
+    if isinstance(interval_s, (str, bytes, bool)) or not np.isscalar(interval_s) and \
+            np.ndim(interval_s) != 0:
+        raise TypeError(f"interval_s must be a number of seconds, got {interval_s!r}")
     if np.ndim(params.kp) == 0:
         validate_settings(params, mech)
     else:
@@ -41,9 +50,7 @@ def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: flo
                 raise ValueError(f"setting {i}: {e}") from None
     if not (math.isfinite(interval_s) and interval_s > 0):
         raise ValueError(f"interval_s = {interval_s} must be > 0 s (the record's sampling interval)")
-    df = np.asarray(df, np.float64)
-    if df.ndim != 1 or df.size < 2:
-        raise ValueError("the frequency record needs at least two samples")
+    df = as_record(df)
     if not np.all(np.isfinite(df)):
         bad = int(np.flatnonzero(~np.isfinite(df))[0])
         raise ValueError(f"the frequency record has NaN/inf (first at sample {bad}); fill or "
@@ -53,6 +60,25 @@ def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: flo
                          f"{np.max(np.abs(df)):.3g} pu ({np.max(np.abs(df)) * 50:.3g} Hz): "
                          "did you pass Hz?")
     return df
+
+
+def as_record(df) -> np.ndarray:
+    """``df`` as a 1-D float64 array of at least two samples (TypeError/ValueError naming what
+    is wrong otherwise)."""
+    if df is None or isinstance(df, (str, bytes)):
+        raise TypeError("df must be a 1-D array of frequency deviations [pu], (f - 50) / 50, one "
+                        f"per sample; got {type(df).__name__}")
+    raw = np.asarray(df)
+    if raw.dtype.kind not in "biuf":
+        raise TypeError("df must hold numbers: a 1-D array of frequency deviations [pu], "
+                        f"(f - 50) / 50; got an array of {raw.dtype} (convert it with "
+                        "np.asarray(df, float) or read the file with govjax.data)")
+    if raw.ndim != 1:
+        raise ValueError(f"df must be 1-D (one frequency deviation per sample); got shape "
+                         f"{raw.shape}: pass one column, e.g. df[:, 0] or np.ravel(df)")
+    if raw.size < 2:
+        raise ValueError(f"the frequency record needs at least two samples; got {raw.size}")
+    return raw.astype(np.float64)
 
 
 class SimResult(NamedTuple):
@@ -79,6 +105,18 @@ def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
         off = std = nan
     mmean, mstd = mt.mean_std(s.meas)
     return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s)
+
+
+def check_mode(mode: str, temperature) -> None:
+    """``mode`` is "exact" or "smooth"; in smooth mode ``temperature`` (the corners' width [pu])
+    is a positive finite number (ValueError naming the fix otherwise)."""
+    if mode not in ("exact", "smooth"):
+        raise ValueError(f"mode must be 'exact' or 'smooth', got {mode!r}")
+    if mode == "smooth" and not is_traced(temperature):
+        t = float(temperature)
+        if not (t > 0 and math.isfinite(t)):
+            raise ValueError(f"temperature = {temperature} must be > 0 pu in smooth mode (the "
+                             "corners' width, e.g. 1e-6)")
 
 
 def _prepare(df, interval_s, numerics, params=GovernorParams(), mech=Mechanics()):
@@ -117,6 +155,7 @@ def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float
     >>> round(float(r.distance_pu), 3) > 0
     True
     """
+    check_mode(mode, temperature)
     df, (nxt, valid) = _prepare(df, interval_s, numerics, params, mech)
     cfg = make_config(interval_s, numerics, mode, open_loop, closed_loop, mech)
     ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
@@ -139,6 +178,7 @@ def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0
     ``y_cl`` and ``f_cl_hz`` (closed loop) and ``dpl`` (load disturbance, pu). ``y_ref`` is the
     reference governor's (``reference``, the settings in service).
     """
+    check_mode(mode, temperature)
     df = validate_inputs(df, params, mech, interval_s)
     i0 = int(round(start_s / interval_s))
     n_win = int(round(duration_s / interval_s))

@@ -1,0 +1,55 @@
+"""The stability check of the commands that simulate settings the user gave: the linearised
+discretised closed loop before running (``model.linear``), and divergence of the indicators
+after. An unstable setting ends the command with exit status 3, one line on stderr and, with
+--json, ``{"stable": false, "slowest_mode": ...}`` on stdout."""
+
+from __future__ import annotations
+
+import math
+
+from .options import UnstableError
+
+DIVERGED_HZ = 1.0
+"""A closed-loop frequency std or mean offset above this [Hz] means the simulated grid left any
+operating range (the spike band is +-2.5 Hz; measured Nordic std is ~0.05 Hz): diverged."""
+
+
+def _mode_text(m: dict) -> str:
+    osc = f", period {m['period_s']:.1f} s" if m.get("period_s") else ""
+    return (f"its {m['loop']} has a mode growing at {m['growth_rate_per_s']:.3g} 1/s "
+            f"(doubling every {math.log(2) / m['growth_rate_per_s']:.0f} s{osc})")
+
+
+def check_linear(p, plant, dt: float, what: str = "the settings") -> dict:
+    """The linear stability of ``p`` on ``plant`` at step ``dt``: a dict for the result
+    (``stable``, ``slowest_mode``); raises UnstableError when a mode grows."""
+    from ..model.linear import least_damped_mode
+    from ..paper.reproduce import settings_dict
+
+    m = least_damped_mode(p, dt, plant.actuator, plant.grid)
+    info = dict(stable=m["growth_rate_per_s"] < 0, slowest_mode=m,
+                linearisation=f"one step at dt {dt:g} s, backlash and dead zones at zero width")
+    if not info["stable"]:
+        raise UnstableError(
+            f"{what} (kp {p.kp:g}, ki {p.ki:g}, bp {p.bp:g}) are unstable: {_mode_text(m)}; "
+            "lower ki or raise kp/bp (e.g. the default kp 1, ki 0.4167; see govjax fcr)",
+            dict(info, settings=settings_dict(p)))
+    return info
+
+
+def check_result(res: dict, what: str = "the settings") -> None:
+    """Raise UnstableError when a simulated result diverged: a non-finite indicator, or the
+    closed-loop frequency std or mean offset above ``DIVERGED_HZ``."""
+    keys = ("distance_pu", "movements", "freq_std_hz", "freq_mean_offset_hz")
+    bad = [k for k in keys if k in res and res[k] is not None
+           and not math.isfinite(float(res[k]))]
+    big = [k for k in ("freq_std_hz", "freq_mean_offset_hz") if k in res and k not in bad
+           and res[k] is not None and abs(float(res[k])) > DIVERGED_HZ]
+    if bad or big:
+        why = (f"{', '.join(bad)} not finite" if bad else "") + \
+              ("; " if bad and big else "") + \
+              (", ".join(f"{k} {float(res[k]):.3g} Hz" for k in big) if big else "")
+        raise UnstableError(
+            f"the simulation of {what} diverged ({why}): the closed loop is unstable at these "
+            "settings or this step; lower ki, raise kp/bp, or use a smaller --dt",
+            dict(stable=False, diverged=why))
