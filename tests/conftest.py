@@ -7,6 +7,9 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 REQUIRE_SHARED = os.environ.get("GOVJAX_REQUIRE_SHARED") == "1"
 
+# the command line's compilation cache stays out of the user's home during the tests
+os.environ["GOVJAX_CACHE_DIR"] = "off"
+
 
 @pytest.fixture(scope="session")
 def shared_week_path():

@@ -15,9 +15,10 @@ from typing import Mapping, Optional
 
 ENV = "GOVJAX_CACHE_DIR"
 OFF = ("", "off", "none", "0", "no")
-MIN_COMPILE_S = 0.5
-"""Programs that compile faster than this are not cached (JAX's default is 1 s; the shorter
-scans of a command compile in about that time)."""
+MIN_COMPILE_S = 0.0
+"""Programs that compile faster than this are not cached. JAX's default (1 s) caches only the
+scan itself, and a second run still spends seconds on the many small programs around it;
+caching all of them (a few MB for a command) is what makes the second run fast."""
 
 
 def cache_dir(env: Optional[Mapping[str, str]] = None) -> Optional[str]:

@@ -93,6 +93,14 @@ def plant_from(args):
     from ..model.plant import DEFAULT_PLANT, read_plant, with_overrides
 
     path = getattr(args, "plant", None)
+    if path:
+        import os
+
+        if not os.path.isfile(path):
+            raise CLIError(f"--plant {path}: " + ("that is a folder" if os.path.isdir(path)
+                                                   else "no such file")
+                           + ": give a plant file (TOML), e.g. data/plants/paper.toml, or "
+                             "write one with govjax plant show --out FILE.toml")
     plant = read_plant(path) if path else DEFAULT_PLANT
     return with_overrides(plant, ty=getattr(args, "ty", None), by=getattr(args, "by", None),
                           td=getattr(args, "td", None), tw=getattr(args, "tw", None),
@@ -158,14 +166,18 @@ def record_info(rec) -> dict:
     from ..data.segments import segments_of
 
     segs = segments_of(rec)
-    info = dict(source=rec.source, interval_s=rec.interval_s, duration_s=rec.duration_s,
+    # duration_s: the time from each segment's first sample to its last, summed, which is
+    # what a simulation covers (every result's duration_s says the same)
+    info = dict(source=rec.source, interval_s=rec.interval_s,
+                duration_s=float(sum((s.n - 1) * s.interval_s for s in segs)),
+                samples=int(sum(s.n for s in segs)),
                 start=str(rec.start) if rec.start is not None else None, report=rec.report)
     if rec.report.get("resampled"):
         r = rec.report["resampled"]
         info["resampled"] = f"{r['from_s']:g} s -> {r['to_s']:g} s, {r['method']}"
     if len(segs) > 1:
         info["segments"] = [dict(start=None if s.start is None else str(s.start), samples=s.n,
-                                 duration_s=s.duration_s) for s in segs]
+                                 duration_s=(s.n - 1) * s.interval_s) for s in segs]
     return info
 
 
@@ -176,13 +188,66 @@ def scan_input(args, rec):
     from ..data.segments import inputs_for_scan
 
     interp = getattr(args, "input_interp", "auto")
+    bridged = bridged_gaps(rec)
+    if interp == "auto" and bridged:    # decide on the measured samples, not on the ramps
+        interp, why = auto_reading(rec, bridged)
     if is_segmented(rec):
         df, scan_interp, used = inputs_for_scan(rec, interp)
     else:
         df, scan_interp, used = data.input_for_scan(rec, interp)
     info = record_info(rec)
-    info["input_interp_used"] = used
+    info["input_interp_used"] = why if bridged and interp != getattr(
+        args, "input_interp", "auto") else used
+    if bridged:
+        info["long_gaps_interpolated"] = [dict(start=g["start"], length_s=g["length_s"])
+                                          for g in bridged]
     return df, scan_interp, info
+
+
+def bridged_gaps(rec) -> list:
+    """The gaps longer than --max-gap that --allow-long-gaps interpolated (from the report)."""
+    g = rec.report.get("gaps", {})
+    if g.get("long_gaps") != "interpolate":
+        return []
+    return [d for d in g.get("listed", []) if d.get("action") == "interpolated"
+            and d["length_s"] > g.get("max_gap_s", float("inf")) + 1e-9]
+
+
+def auto_reading(rec, bridged: list):
+    """('change-point' or 'linear', why): the ``auto`` reading decided from the measured
+    samples alone, the ramps that --allow-long-gaps put into long gaps left out (they change
+    every sample and would otherwise switch a staircase record to linear)."""
+    import numpy as np
+
+    from ..data.records import interp_reading, pooled_resolution_s
+    from ..data.segments import segments_of
+
+    pieces = []
+    for s in segments_of(rec):
+        keep = np.ones(s.n, bool)
+        for g in bridged:
+            i0 = _gap_index(s, g["start"])
+            if i0 is not None:
+                keep[max(i0, 0):max(i0 + int(round(g["length_s"] / s.interval_s)), 0)] = False
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(int), [0]])))
+        pieces += [s.hz[a:b] for a, b in zip(edges[::2], edges[1::2])]
+    eff = pooled_resolution_s(pieces, rec.interval_s)
+    _, cp, why = interp_reading("auto", eff, rec.interval_s)
+    return ("change-point" if cp else "linear"), (
+        why[:-1] + f"; decided on the measured samples, the {len(bridged)} long gap(s) "
+        "interpolated by --allow-long-gaps left out)")
+
+
+def _gap_index(seg, start: str):
+    """Sample index of a gap start given as the report writes it (a timestamp, or 'X s')."""
+    try:
+        if start.endswith(" s") and seg.start is None:
+            return int(round(float(start[:-2]) / seg.interval_s))
+        import pandas as pd
+
+        return int(round((pd.Timestamp(start) - seg.start).total_seconds() / seg.interval_s))
+    except (ValueError, TypeError):
+        return None
 
 
 def numerics_info(numerics, info) -> dict:
@@ -281,10 +346,15 @@ def add_force_option(p: argparse.ArgumentParser) -> None:
                         "earlier run's results are never lost)")
 
 
-def _check_parent(flag: str, path: str) -> None:
+def _check_parent(flag: str, path: str, create: bool = False) -> None:
+    """The folder that will hold ``path`` exists (or, with ``create``, the first existing one
+    above it) and is writable."""
     import os
 
     parent = os.path.dirname(os.path.abspath(path))
+    if not create and not os.path.isdir(parent):
+        raise CLIError(f"{flag} {path}: the folder {parent} does not exist: create it "
+                       f"(mkdir -p {parent}) or choose another path")
     while not os.path.exists(parent):       # folders are created; the first existing one
         parent = os.path.dirname(parent)    # must be a writable folder
     if not os.path.isdir(parent):
@@ -331,14 +401,26 @@ def check_outputs(args, files=None, images=None, dirs=None) -> None:
                            + (f" and {len(there) - 4} more" if len(there) > 4 else "")
                            + " from an earlier run: pass --force to overwrite, or choose "
                              "another folder")
-        _check_parent(flag, os.path.join(folder, "x"))
+        _check_parent(flag, os.path.join(folder, "x"), create=True)
 
 
-def result_extras(res: dict, mode: str) -> dict:
+MEASURED_READING = ("measured_mean_offset_hz and measured_std_hz are the input as the "
+                    "simulation reads it ({reading}), taken at the input samples; data "
+                    "inspect's std_hz is that of the cleaned samples themselves")
+
+
+def result_extras(res: dict, mode: str, info: Optional[dict] = None) -> dict:
     """Keys every simulated result adds to its indicators: ``freq_mean_hz`` and
-    ``measured_mean_hz`` (the means themselves; ``freq_mean_offset_hz`` is 50 - mean), and in
-    exact mode ``movements`` as the integer it is."""
+    ``measured_mean_hz`` (the means themselves; ``freq_mean_offset_hz`` is 50 - mean), in
+    exact mode ``movements`` as the integer it is, and with the data summary ``info`` what the
+    measured statistics are and the input reading of every segment."""
     out = {}
+    if info is not None:
+        out["measured_reading"] = MEASURED_READING.format(reading=info["input_interp_used"])
+        for seg in res.get("segments", {}).get("per_segment", []):
+            seg["input_interp"] = info["input_interp_used"]
+            if mode == "exact" and seg.get("movements") is not None:
+                seg["movements"] = int(round(float(seg["movements"])))
     for mean, off in (("freq_mean_hz", "freq_mean_offset_hz"),
                       ("measured_mean_hz", "measured_mean_offset_hz")):
         if res.get(off) is not None:

@@ -44,6 +44,50 @@ def register(subparsers, common=None):
     return p
 
 
+STEPS_PER_S = 1e7
+"""Integration steps per second that the estimate assumes (one setting's scan on a CPU core,
+measured here at ~1e7 steps/s at dt 0.01 s: a day in about a second)."""
+MAX_HOURS = 3.0
+"""A front estimated to take longer than this is refused (with the estimate and the fix)."""
+MAX_POINTS = 200
+"""Most points of one front (they are optimised as one vmapped batch)."""
+PAPER_POINTS = 16
+"""Settings simulated exactly besides the front: the default and the paper's 6 + 9."""
+
+
+def cost_estimate(args, n_samples: int, interval_s: float) -> dict:
+    """The front's cost before running it: exact simulations of the whole record (each point,
+    the paper's settings) and the proxy's steps (every point, every iteration, value and
+    gradient ~3 passes), in integration steps, and the time at ``STEPS_PER_S``."""
+    record_s = max(n_samples - 1, 1) * interval_s
+    exact = (args.points + PAPER_POINTS) * record_s / args.dt
+    days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
+    proxy_s = record_s if days is None else min(record_s, days * 86400.0)
+    proxy = 3.0 * args.points * args.iterations * proxy_s / args.proxy_dt
+    return dict(exact_simulations=args.points + PAPER_POINTS, steps=exact + proxy,
+                hours=(exact + proxy) / STEPS_PER_S / 3600.0)
+
+
+def check_cost(args, rec) -> dict:
+    """Refuse a front that would run for hours (the estimate, the cap, the fix)."""
+    from .options import CLIError
+
+    if args.points > MAX_POINTS:
+        raise CLIError(f"--points {args.points}: at most {MAX_POINTS} (all points are optimised "
+                       "at once, as one batch held in memory); give fewer, e.g. --points 12")
+    try:
+        est = cost_estimate(args, rec.n, rec.interval_s)
+    except ValueError:
+        return {}          # --proxy-days is checked (and named) by the tuner
+    if est["hours"] > MAX_HOURS:
+        raise CLIError(f"--points {args.points} with --iterations {args.iterations}: the front "
+                       f"would take about {est['hours']:.3g} h ({est['steps']:.3g} integration "
+                       f"steps at ~{STEPS_PER_S:.0e} steps/s), above the {MAX_HOURS:g} h this "
+                       "command allows: give fewer --points (e.g. 12), fewer --iterations, a "
+                       "smaller --proxy-days or a shorter period (--start/--end)")
+    return est
+
+
 def run(args) -> dict:
     from ..analysis.pareto import pareto
     from ..model.plant import plant_dict
@@ -55,6 +99,7 @@ def run(args) -> dict:
         raise ValueError(f"--points {args.points}: a front needs at least 2 points")
     cli.check_outputs(args, files={"--json": args.json}, images={"--plot": args.plot})
     rec = cli.load_record(args)
+    check_cost(args, rec)
     df, numerics, info = cli.prepared_input(args, rec)
     base_names = [b.strip() for b in args.baselines.split(",") if b.strip()]
     for b in base_names:

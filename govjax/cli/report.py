@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from .stability import check_linear
+from .options import CLIError
 from .options import (add_data_options, add_force_option, add_plant_options, check_outputs, emit,
                       load_record, plant_from)
 
@@ -10,10 +12,15 @@ def run(args):
     from ..report.page import build_report
 
     check_outputs(args, dirs={"--out": (args.out, _written(args.out, args.format_out))})
+    plant = plant_from(args)
+    check_linear(plant.settings, plant, 0.01, "the plant's settings in service")
     rec = load_record(args)
+    period_note = check_front_period(args.pareto, rec) if args.pareto else None
     res = build_report(rec, args.out, fmt=args.format_out, quick=args.quick,
                        progress=args.progress, interp=args.input_interp, pareto=args.pareto,
-                       plant=plant_from(args))
+                       plant=plant)
+    if period_note:
+        res["pareto_period"] = period_note
     emit(args, res, f"wrote {', '.join(res['files'])} in {res['elapsed_s']:.0f} s")
     return res
 
@@ -32,6 +39,40 @@ def register(sub, common) -> None:
     add_data_options(p), common(p)
     add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run)
+
+
+def _period(info: dict) -> str:
+    return (f"{info.get('source')}, from {info.get('start')} for {info.get('duration_s'):g} s"
+            if info.get("duration_s") is not None else str(info.get("source")))
+
+
+def check_front_period(path: str, rec) -> str:
+    """The front of ``govjax pareto --json`` must have been computed on the record of this
+    report (same start and length); a front that does not say (hand-made) is used and said so."""
+    import json
+
+    from .options import record_info
+
+    try:
+        with open(path) as fh:
+            front = json.load(fh)
+    except OSError as e:
+        raise CLIError(f"--pareto {path}: cannot read it ({e.strerror}): give the JSON file "
+                       "that govjax pareto --json FILE wrote") from None
+    except ValueError:
+        raise CLIError(f"--pareto {path}: not a JSON file: give the file that govjax pareto "
+                       "--json FILE wrote") from None
+    data = front.get("data") if isinstance(front, dict) else None
+    if not isinstance(data, dict):
+        return "the front's file does not say on which period it was computed (not checked)"
+    here = record_info(rec)
+    same = (data.get("start") == here["start"]
+            and abs(float(data.get("duration_s") or -1) - float(here["duration_s"])) <= 1.0)
+    if not same:
+        raise CLIError(f"--pareto {path} was computed on {_period(data)}, but this report is on "
+                       f"{_period(here)}: run govjax pareto on the same --data and "
+                       "--start/--end, or leave --pareto out (the report then computes its own)")
+    return f"computed on the same period ({_period(here)})"
 
 
 def _written(folder: str, fmt: str) -> list:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
-                      is_segmented, load_record, numerics_info, prepared_input, settings_from)
+                      is_segmented, load_record, numerics_from, numerics_info, prepared_input,
+                      settings_from)
 from .options import add_plant_options, plant_from, result_extras
 from .stability import check_linear, check_result
 
@@ -35,14 +36,14 @@ def run(args):
     from ..paper.reproduce import settings_dict
     from ..model.plant import plant_dict, simulation_kwargs
 
-    rec = load_record(args)
-    df, numerics, info = prepared_input(args, rec)
     plant = plant_from(args)
     p = settings_from(args, plant)
     if args.grad and args.mode != "smooth":
         raise CLIError("--grad needs --mode smooth (exact mode is not differentiable)")
     check_temperature(args)
-    stability = check_linear(p, plant, numerics.dt)
+    stability = check_linear(p, plant, numerics_from(args, "linear").dt)
+    rec = load_record(args)
+    df, numerics, info = prepared_input(args, rec)
     if is_segmented(rec):
         from ..sim.segments import simulate_segments
 
@@ -63,7 +64,7 @@ def run(args):
     check_result(res)
     res.update(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
                mode=args.mode, stable=True, stability=stability)
-    res.update(result_extras(res, args.mode))
+    res.update(result_extras(res, args.mode, info))
     res["plant"] = plant_dict(plant)
     if args.mode == "smooth":
         res["temperature_pu"] = args.temperature
@@ -80,8 +81,8 @@ def run(args):
     text = (f"GV movement distance {r.distance_pu:.3f} strokes, {r.movements:.0f} movements "
             f"(threshold {numerics.threshold} pu, GVO at {numerics.output_step} s)\n"
             f"closed-loop frequency: 50 - mean {r.freq_mean_offset_hz:.4e} Hz, "
-            f"std {r.freq_std_hz:.5f} Hz (measured: {r.measured_mean_offset_hz:.4e} Hz, "
-            f"{r.measured_std_hz:.5f} Hz)\n"
+            f"std {r.freq_std_hz:.5f} Hz (measured, as simulated: "
+            f"{r.measured_mean_offset_hz:.4e} Hz, {r.measured_std_hz:.5f} Hz)\n"
             f"over {r.duration_s:.0f} s of {info['source']}; dt {numerics.dt} s, input "
             f"{info['input_interp_used']}; {args.mode} mode"
             + (f"\ninput resampled {info['resampled']}" if info.get("resampled") else "")

@@ -23,9 +23,11 @@ def _mode_text(m: dict) -> str:
 def check_linear(p, plant, dt: float, what: str = "the settings") -> dict:
     """The linear stability of ``p`` on ``plant`` at step ``dt``: a dict for the result
     (``stable``, ``slowest_mode``); raises UnstableError when a mode grows."""
+    from ..model.governor import validate_settings
     from ..model.linear import least_damped_mode
     from ..paper.reproduce import settings_dict
 
+    validate_settings(p, plant.actuator)     # NaN, bp 0 ... named before any linearisation
     m = least_damped_mode(p, dt, plant.actuator, plant.grid)
     info = dict(stable=m["growth_rate_per_s"] < 0, slowest_mode=m,
                 linearisation=f"one step at dt {dt:g} s, backlash and dead zones at zero width")

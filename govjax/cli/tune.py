@@ -6,6 +6,7 @@ import argparse
 
 from . import options as cli
 from .choices import DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE
+from .stability import check_linear
 
 
 def add_tuner_options(p: argparse.ArgumentParser) -> None:
@@ -53,6 +54,7 @@ def problem_from_args(args, df, interval_s: float, numerics):
     plant = cli.plant_from(args)
     start = cli.settings_from(args, plant)
     gv.validate_settings(start, plant.actuator)
+    check_linear(start, plant, numerics.dt, "the start settings")
     space = Space.make(parse_params(args.params), parse_bounds(args.bounds), base=start)
     space.check_start(start)
     problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
