@@ -42,7 +42,10 @@ COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, 
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="govjax", description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="exit status: 0 done; 2 a bad input (the message names "
+                                        "it and the fix); 3 unstable settings; 1 an internal "
+                                        "error (--debug shows it); 130 interrupted")
     ap.add_argument("--debug", action="store_true",
                     help="show the Python traceback of an unexpected error (any position)")
     ap.add_argument("--no-cache", action="store_true",

@@ -10,7 +10,13 @@ from .stability import check_linear, check_result
 
 
 def register(sub, common) -> None:
-    p = sub.add_parser("simulate", help="simulate one setting: GV movement and frequency quality")
+    p = sub.add_parser(
+        "simulate", help="simulate one setting: GV movement and frequency quality",
+        description="Simulate one setting over the record. JSON: distance_pu [strokes], "
+                    "movements, freq_std_hz, freq_mean_hz (closed-loop mean) and "
+                    "freq_mean_offset_hz (50 Hz minus that mean), duration_s (first to last "
+                    "sample), measured_* (the input as simulated; see measured_reading), "
+                    "stable and stability. Exit status 3 for unstable settings.")
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
     add_plant_options(p)
     g = p.add_argument_group("smooth mode and sensitivities")
