@@ -62,7 +62,8 @@ GLOBAL_FLAGS = ("--debug", "--no-cache")
 
 
 _PY_TO_CLI = (("max_gap_s=", "--max-gap "), ("allow_long_gaps=True", "--allow-long-gaps"),
-              ("start=/end=", "--start/--end"), ("unit=", "--unit "), ("column=", "--column "))
+              ("start=/end=", "--start/--end"), ("unit=", "--unit "), ("column=", "--column "),
+              ("days=", "--days "))
 
 
 def _cli_words(msg: str) -> str:

@@ -16,8 +16,10 @@ operating range (the spike band is +-2.5 Hz; measured Nordic std is ~0.05 Hz): d
 
 def _mode_text(m: dict) -> str:
     osc = f", period {m['period_s']:.1f} s" if m.get("period_s") else ""
+    if not m["growth_rate_per_s"] > 0:
+        return f"its {m['loop']} has a mode that does not decay (marginally stable{osc})"
     return (f"its {m['loop']} has a mode growing at {m['growth_rate_per_s']:.3g} 1/s "
-            f"(doubling every {math.log(2) / m['growth_rate_per_s']:.0f} s{osc})")
+            f"(doubling every {math.log(2) / m['growth_rate_per_s']:.3g} s{osc})")
 
 
 def check_linear(p, plant, dt: float, what: str = "the settings") -> dict:
@@ -29,12 +31,13 @@ def check_linear(p, plant, dt: float, what: str = "the settings") -> dict:
 
     validate_settings(p, plant.actuator)     # NaN, bp 0 ... named before any linearisation
     m = least_damped_mode(p, dt, plant.actuator, plant.grid)
-    info = dict(stable=m["growth_rate_per_s"] < 0, slowest_mode=m,
+    info = dict(stable=bool(m["growth_rate_per_s"] < 0), slowest_mode=m,
                 linearisation=f"one step at dt {dt:g} s, backlash and dead zones at zero width")
     if not info["stable"]:
         raise UnstableError(
             f"{what} (kp {p.kp:g}, ki {p.ki:g}, bp {p.bp:g}) are unstable: {_mode_text(m)}; "
-            "lower ki or raise kp/bp (e.g. the default kp 1, ki 0.4167; see govjax fcr)",
+            + "choose settings whose loop settles (e.g. the default kp 1, ki 0.4167; govjax "
+              "fcr shows a setting's stability margins)",
             dict(info, settings=settings_dict(p)))
     return info
 

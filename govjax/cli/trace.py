@@ -32,12 +32,15 @@ def run(args):
     from ..report.text import settings_text
 
     check_outputs(args, files={"--csv": args.csv}, images={"--out": args.out})
-    rec = load_record(args)
+    if not (abs(args.at) < float("inf")):
+        raise CLIError(f"--at {args.at}: give the window's start in seconds from the record's "
+                       "start (e.g. --at 3600)")
+    rec = full = load_record(args)
     at = args.at
     if is_segmented(rec):
         rec, at, why = segment_at(rec, args.at, args.duration or rec.interval_s)
     df, numerics, info = prepared_input(args, rec)
-    if args.at != at:
+    if is_segmented(full):
         info["segment_used"] = why
     plant = plant_from(args)
     p = settings_from(args, plant)

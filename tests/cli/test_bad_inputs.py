@@ -83,7 +83,7 @@ def test_unstable_settings_exit_3_with_the_growing_mode(capsys, ten_min, kp, ki)
     assert rc == 3
     res = json.loads(out)
     assert res["stable"] is False and res["slowest_mode"]["growth_rate_per_s"] > 0
-    assert_one_line(err, "unstable", "lower ki")
+    assert_one_line(err, "unstable", "growing at", "choose settings whose loop settles")
 
 
 # ---------------------------------------------------------------- the reading of the input

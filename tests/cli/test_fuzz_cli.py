@@ -77,8 +77,10 @@ def _check(capsys, tmp_path, spec, opts, command="simulate"):
     assert rc in (0, 2, 3), (argv, rc, err)
     if rc == 0:
         res = json.loads(out)
-        assert _finite({k: res[k] for k in ("distance_pu", "movements", "freq_std_hz",
-                                            "freq_mean_offset_hz", "duration_s")}), (argv, res)
+        keys = (("distance_pu", "movements", "freq_std_hz", "freq_mean_offset_hz", "duration_s")
+                if command == "simulate" else ("window", "settings"))
+        assert all(res[k] is not None for k in keys), (argv, res)
+        assert _finite({k: res[k] for k in keys}), (argv, res)
     else:
         assert err.strip(), argv
 

@@ -47,16 +47,29 @@ def _command_names():
     return names
 
 
-def test_help_of_every_command_costs_at_most_three_numpy_imports():
+def _help_ratios(commands):
+    """--help time of each command over 'import numpy' (best of 3 each, side by side)."""
     numpy_s = _best_of([sys.executable, "-c", "import numpy"])
     slow = {}
-    for words in [[]] + _command_names():
+    for words in commands:
         argv = [sys.executable, "-m", "govjax.cli", *words, "--help"]
         t = _best_of(argv)
         numpy_now = _best_of([sys.executable, "-c", "import numpy"])   # side by side
         ref = min(numpy_s, numpy_now)
         if t > 3 * ref:
             slow[" ".join(words) or "(none)"] = round(t / ref, 2)
+    return numpy_s, slow
+
+
+def test_help_costs_at_most_three_numpy_imports():
+    """govjax --help and three commands' (the parser is one: every command's is built)."""
+    numpy_s, slow = _help_ratios([[], ["simulate"], ["fcr"], ["data", "inspect"]])
+    assert not slow, f"--help slower than 3x 'import numpy' ({numpy_s:.3f} s): {slow}"
+
+
+@pytest.mark.slow
+def test_help_of_every_command_costs_at_most_three_numpy_imports():
+    numpy_s, slow = _help_ratios([[]] + _command_names())
     assert not slow, f"--help slower than 3x 'import numpy' ({numpy_s:.3f} s): {slow}"
 
 
@@ -75,6 +88,7 @@ def test_cache_folder_from_the_environment(tmp_path):
     assert cache_dir({}) == home
 
 
+@pytest.mark.slow
 def test_cache_is_written_where_the_variable_says(tmp_path, capsys):
     """A simulating command run in a fresh process fills the folder GOVJAX_CACHE_DIR names,
     and --no-cache leaves another folder empty."""
