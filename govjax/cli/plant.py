@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..model.plant import plant_dict, plant_to_toml
+from .options import add_force_option, check_outputs
 from .options import add_plant_options, add_settings_options, emit, plant_from, settings_from
 
 
@@ -17,6 +17,9 @@ def with_settings_overrides(plant, settings):
 
 
 def run(args):
+    from ..model.plant import plant_dict, plant_to_toml
+
+    check_outputs(args, files={"--out": args.out})
     plant = plant_from(args)
     plant = with_settings_overrides(plant, settings_from(args, plant))  # --kp ... override
     res = plant_dict(plant)
@@ -39,5 +42,5 @@ def register(sub, common) -> None:
     q.add_argument("--out", metavar="FILE.toml", help="write the plant file here")
     add_plant_options(q)
     add_settings_options(q)
-    common(q)
+    common(q), add_force_option(q)
     q.set_defaults(func=run, command="plant show")

@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
-                      is_segmented, load_record, numerics_info, prepared_input, settings_from)
-from ..model.plant import simulation_kwargs
-from .options import add_plant_options, plant_from
+                      is_segmented, load_record, numerics_from, numerics_info, prepared_input,
+                      settings_from)
+from .options import add_plant_options, plant_from, result_extras
+from .stability import check_linear, check_result
 
 
 def register(sub, common) -> None:
-    p = sub.add_parser("simulate", help="simulate one setting: GV movement and frequency quality")
+    p = sub.add_parser(
+        "simulate", help="simulate one setting: GV movement and frequency quality",
+        description="Simulate one setting over the record. JSON: distance_pu [strokes], "
+                    "movements, freq_std_hz, freq_mean_hz (closed-loop mean) and "
+                    "freq_mean_offset_hz (50 Hz minus that mean), duration_s (first to last "
+                    "sample), measured_* (the input as simulated; see measured_reading), "
+                    "stable and stability. Exit status 3 for unstable settings.")
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
     add_plant_options(p)
     g = p.add_argument_group("smooth mode and sensitivities")
@@ -54,12 +61,6 @@ def wear_from(args):
     return WearSpec(threshold=float(args.threshold), exponents=ms)
 
 
-def _with_segment_minutes(total, segments):
-    """The minutes outside the band of a segmented record: the segments' sum."""
-    keys = ("freq_minutes_outside_band", "measured_minutes_outside_band")
-    return total._replace(**{k: float(sum(seg[k] for seg in segments)) for k in keys})
-
-
 def _wear_text(wear: dict) -> str:
     lines = []
     for name, b in wear.items():
@@ -71,18 +72,20 @@ def _wear_text(wear: dict) -> str:
 def run(args):
     from ..sim import drivers as simulator
     from ..paper.reproduce import settings_dict
-    from ..model.plant import plant_dict
+    from ..model.plant import plant_dict, simulation_kwargs
 
-    rec = load_record(args)
-    df, numerics, info = prepared_input(args, rec)
     plant = plant_from(args)
     p = settings_from(args, plant)
     if args.grad and args.mode != "smooth":
         raise CLIError("--grad needs --mode smooth (exact mode is not differentiable)")
+    check_temperature(args)
     wear = wear_from(args)
+    stability = check_linear(p, plant, numerics_from(args, "linear").dt)
+    rec = load_record(args)
     if wear is not None and is_segmented(rec):
         raise CLIError("--wear needs one uninterrupted record, but long gaps split this one "
                        f"into {len(rec.segments)} segments: choose one with --start/--end")
+    df, numerics, info = prepared_input(args, rec)
     if is_segmented(rec):
         from ..sim.segments import simulate_segments
 
@@ -93,18 +96,18 @@ def run(args):
                                min_segment_s=args.min_segment, mode=args.mode,
                                temperature=args.temperature, progress=args.progress,
                                **simulation_kwargs(plant))
-        r = _with_segment_minutes(sr.total, sr.segments)
+        r = sr.total
         res = sr.as_dict()
-        res.update(freq_minutes_outside_band=r.freq_minutes_outside_band,
-                   measured_minutes_outside_band=r.measured_minutes_outside_band)
     else:
         r = simulator.simulate(df, p, interval_s=rec.interval_s, numerics=numerics,
                                mode=args.mode, temperature=args.temperature,
                                progress=args.progress, wear=wear or False,
                                **simulation_kwargs(plant))
         res = simulator.result_dict(r)
+    check_result(res)
     res.update(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
-               mode=args.mode)
+               mode=args.mode, stable=True, stability=stability)
+    res.update(result_extras(res, args.mode, info))
     res["plant"] = plant_dict(plant)
     if args.mode == "smooth":
         res["temperature_pu"] = args.temperature
@@ -121,9 +124,10 @@ def run(args):
     text = (f"GV movement distance {r.distance_pu:.3f} strokes, {r.movements:.0f} movements "
             f"(threshold {numerics.threshold} pu, GVO at {numerics.output_step} s)\n"
             f"closed-loop frequency: 50 - mean {r.freq_mean_offset_hz:.4e} Hz, "
-            f"std {r.freq_std_hz:.5f} Hz (measured: {r.measured_mean_offset_hz:.4e} Hz, "
-            f"{r.measured_std_hz:.5f} Hz); minutes outside 49.9-50.1 Hz "
-            f"{r.freq_minutes_outside_band:.1f} (measured {r.measured_minutes_outside_band:.1f})\n"
+            f"std {r.freq_std_hz:.5f} Hz (measured, as simulated: "
+            f"{r.measured_mean_offset_hz:.4e} Hz, {r.measured_std_hz:.5f} Hz); minutes outside "
+            f"49.9-50.1 Hz {r.freq_minutes_outside_band:.1f} (measured "
+            f"{r.measured_minutes_outside_band:.1f})\n"
             f"over {r.duration_s:.0f} s of {info['source']}; dt {numerics.dt} s, input "
             f"{info['input_interp_used']}; {args.mode} mode"
             + (f"\ninput resampled {info['resampled']}" if info.get("resampled") else "")
@@ -138,6 +142,14 @@ def run(args):
             for o, gk in res["grad"].items() for k, v in gk.items())
     emit(args, res, text)
     return res
+
+
+def check_temperature(args) -> None:
+    """--temperature is the corner width of smooth mode: a positive finite pu value."""
+    t = args.temperature
+    if args.mode == "smooth" and not (t > 0 and t < 1e300):
+        raise CLIError(f"--temperature {t:g}: the corner width of smooth mode must be a "
+                       "positive number of pu (e.g. --temperature 1e-6)")
 
 
 def _wrt(text: str, known) -> tuple:

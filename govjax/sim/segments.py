@@ -46,7 +46,8 @@ class SegmentsResult:
     def as_dict(self) -> dict:
         d = result_dict(self.total)
         d["segments"] = dict(simulated=len(self.segments), skipped=len(self.skipped),
-                             merge="distance, amount and raw distance summed; frequency mean "
+                             merge="distance, amount, raw distance and minutes outside the band "
+                                   "summed; frequency mean "
                                    "and std merged from each segment's count, mean and std; "
                                    "each segment simulated from steady state",
                              per_segment=self.segments, skipped_segments=self.skipped)
