@@ -484,11 +484,13 @@ def feasible_front(problem: Problem, settings, exact) -> list:
     return [dict(settings=p._asdict(), **e) for (p, e), k in zip(pts, nd) if k]
 
 
-def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float) -> dict:
+def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float,
+                 key: str = "distance_pu") -> dict:
     """Hypervolume of each named front (lists of exact points) in relative units (distance and
     std as fractions of the default's) within the common region std <= ``std_max_rel``, with the
-    reference point's distance 5 % of the range beyond the worst distance of any front there."""
-    ref, key = problem.reference(), problem.objective.key
+    reference point's distance 5 % of the range beyond the worst distance of any front there
+    (``key``: the wear figure, the objective's; distance by default)."""
+    ref = problem.reference()
     rel = {k: np.array([[p[key] / ref[key],
                          p["freq_std_hz"] / ref["freq_std_hz"]] for p in v]).reshape(-1, 2)
            for k, v in fronts.items()}
@@ -568,7 +570,7 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
     if baselines:
         res["baselines"], bfronts = _run_baselines(problem, baselines, budget, seed)
         fronts.update(bfronts)
-    res["hypervolume"] = hypervolumes(problem, fronts, fr["std_range_pct"][1] / 100)
+    res["hypervolume"] = hypervolumes(problem, fronts, fr["std_range_pct"][1] / 100, key)
     for name in res.get("baselines", {}):
         res["baselines"][name]["hypervolume"] = res["hypervolume"]["values"][name]
     res["time_s"]["total"] = time.time() - t0
