@@ -6,7 +6,7 @@ output step 0.2 s, threshold 1e-4 pu (the tables' threshold: movements and rever
 than this are left out), open loop (the governor under study driven by the measured frequency).
 The front: the settings of experiments/results/both_front.json (a front on the whole week).
 
-    PYTHONPATH=. python experiments/wear_week.py --start 2015-01-03 --end 2015-01-04
+    PYTHONPATH=. python experiments/wear_week.py   # the whole week (--start/--end for a part)
 
 Writes experiments/results/wear_week.{json,md,png}.
 """
@@ -42,8 +42,8 @@ def pct(row: dict, ref: dict) -> dict:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--start", default="2015-01-03")
-    ap.add_argument("--end", default="2015-01-04")
+    ap.add_argument("--start", default="2015-01-01")
+    ap.add_argument("--end", default="2015-01-08")
     ap.add_argument("--front", default=str(RESULTS / "both_front.json"))
     ap.add_argument("--out", default=str(RESULTS / "wear_week"))
     a = ap.parse_args(argv)
