@@ -20,7 +20,12 @@ def run(args):
 def register(sub, common) -> None:
     p = sub.add_parser("data", help="measured frequency records: inspect what a file holds")
     dsub = p.add_subparsers(dest="data_command", required=True)
-    q = dsub.add_parser("inspect", help="summary of a frequency record and of what cleaning did")
+    q = dsub.add_parser("inspect", help="summary of a frequency record and of what cleaning did",
+                        description="Summary of a frequency record and of what cleaning did. "
+                        "span_s runs from the first sample to the end of the last (n samples "
+                        "every sampling_s span n x sampling_s, gaps included); duration_s from "
+                        "the first sample to the last, gaps excluded ((n - 1) x sampling_s per "
+                        "segment), the duration_s that every simulating command reports.")
     q.add_argument("files", nargs="+", metavar="FILE",
                    help="file, folder, .zip/.7z archive, glob pattern, or several files")
     g = q.add_argument_group("reading")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import sys
 from typing import Optional
@@ -147,6 +148,10 @@ def load_record(args):
     from ..data import readers
     from ..data.synthetic import synthetic_nordic
 
+    ms = getattr(args, "min_segment", 60.0)
+    if not (math.isfinite(ms) and ms >= 0):
+        raise CLIError(f"--min-segment {ms:g}: give a length of 0 s or more (segments shorter "
+                       "than it are left out; 0 simulates every segment)")
     if args.data:
         # --start/--end are applied while reading, before gaps are examined: a period
         # without a long gap is one uninterrupted record
@@ -263,6 +268,11 @@ def numerics_info(numerics, info) -> dict:
 def prepared_input(args, rec):
     """(df [pu], numerics, data summary) for a record and the numerics options."""
     df, scan_interp, info = scan_input(args, rec)
+    ms = getattr(args, "min_segment", 0.0)
+    if not is_segmented(rec) and info["duration_s"] < ms:
+        raise CLIError(f"the record spans only {info['duration_s']:g} s ({info['samples']} "
+                       f"samples), shorter than --min-segment {ms:g} s: give a longer record "
+                       "(--data, --start/--end) or a smaller --min-segment")
     return df, numerics_from(args, scan_interp), info
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from .stability import check_linear
+from .stability import check_linear, check_tables
 from .options import CLIError
 from .options import (add_data_options, add_force_option, add_plant_options, check_outputs, emit,
                       load_record, plant_from)
@@ -35,6 +35,7 @@ def run(args):
     check_outputs(args, dirs={"--out": (args.out, _written(args.out, args.format_out))})
     plant = plant_from(args)
     check_linear(plant.settings, plant, 0.01, "the plant's settings in service")
+    check_tables((3, 4), plant, 0.01)      # the report simulates every row of both tables
     rec = load_record(args)
     period_note = check_front_period(args.pareto, rec) if args.pareto else None
     res = build_report(rec, args.out, fmt=args.format_out, quick=args.quick,

@@ -6,8 +6,10 @@ import json
 import os
 
 from .._json import jsonable
+from .stability import check_tables
 from .options import (add_data_options, add_force_option, add_numerics_options, add_plant_options,
-                      check_outputs, emit, load_record, numerics_info, plant_from, prepared_input)
+                      check_outputs, emit, load_record, numerics_from, numerics_info, plant_from,
+                      prepared_input)
 
 
 def register(sub, common) -> None:
@@ -27,9 +29,10 @@ def run(args):
 
     check_outputs(args, dirs={"--out": (args.out, [f"table{args.table}{x}"
                                                    for x in (".md", ".json", ".png")])})
+    plant = plant_from(args)
+    check_tables((args.table,), plant, numerics_from(args, "linear").dt)   # before reading
     rec = load_record(args)
     df, numerics, info = prepared_input(args, rec)
-    plant = plant_from(args)
     res = reproduce.reproduce_table(args.table, df, interval_s=rec.interval_s, numerics=numerics,
                                     progress=args.progress, min_segment_s=args.min_segment,
                                     plant=plant)

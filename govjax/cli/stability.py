@@ -22,9 +22,14 @@ def _mode_text(m: dict) -> str:
             f"(doubling every {math.log(2) / m['growth_rate_per_s']:.3g} s{osc})")
 
 
-def check_linear(p, plant, dt: float, what: str = "the settings") -> dict:
+FIX_SETTINGS = ("choose settings whose loop settles (e.g. the default kp 1, ki 0.4167; govjax "
+                "fcr shows a setting's stability margins)")
+
+
+def check_linear(p, plant, dt: float, what: str = "the settings", fix: str = FIX_SETTINGS) -> dict:
     """The linear stability of ``p`` on ``plant`` at step ``dt``: a dict for the result
-    (``stable``, ``slowest_mode``); raises UnstableError when a mode grows."""
+    (``stable``, ``slowest_mode``); raises UnstableError (its message ending in ``fix``) when
+    a mode grows."""
     from ..model.governor import validate_settings
     from ..model.linear import least_damped_mode
     from ..paper.reproduce import settings_dict
@@ -36,8 +41,7 @@ def check_linear(p, plant, dt: float, what: str = "the settings") -> dict:
     if not info["stable"]:
         raise UnstableError(
             f"{what} (kp {p.kp:g}, ki {p.ki:g}, bp {p.bp:g}) are unstable: {_mode_text(m)}; "
-            + "choose settings whose loop settles (e.g. the default kp 1, ki 0.4167; govjax "
-              "fcr shows a setting's stability margins)",
+            + fix,
             dict(info, settings=settings_dict(p)))
     return info
 
@@ -58,3 +62,16 @@ def check_result(res: dict, what: str = "the settings") -> None:
             f"the simulation of {what} diverged ({why}): the closed loop is unstable at these "
             "settings or this step; lower ki, raise kp/bp, or use a smaller --dt",
             dict(stable=False, diverged=why))
+
+
+def check_tables(tables, plant, dt: float) -> None:
+    """:func:`check_linear` for every row of the paper's Tables ``tables`` on ``plant`` at step
+    ``dt`` (the settings that ``govjax reproduce`` and ``govjax report`` simulate): the first
+    unstable row ends the command, named with its table."""
+    from ..paper import TABLES
+
+    for t in tables:
+        for row in TABLES[t]:
+            check_linear(row.settings, plant, dt, f"the settings of Table {t}'s row {row.label!r}",
+                         "the paper's settings are fixed, so check the plant's constants (--plant "
+                         "file, --ty, --td, --grid-m ...): on the paper's plant every row is stable")

@@ -25,7 +25,7 @@ def add_tuner_options(p: argparse.ArgumentParser) -> None:
                         "optimisation, confirmed by the simulated tests)")
     g.add_argument("--amount-weight", type=float, default=0.0, metavar="W",
                    help="wear objective = distance/default + W * movements/default (default 0)")
-    g.add_argument("--iterations", type=int, default=40,
+    g.add_argument("--iterations", type=_iterations, default=40,
                    help="optimiser iterations (tune 40; pareto 30, in two phases)")
     g.add_argument("--proxy-dt", type=float, default=0.05, metavar="S",
                    help="integration step of the smooth proxy the optimiser uses (0.05 s)")
@@ -87,6 +87,18 @@ def problem_from_args(args, df, interval_s: float, numerics):
                       progress=args.progress, objective=objective_from(args),
                       **simulation_kwargs(plant))
     return problem, start
+
+
+def _iterations(v):
+    """--iterations: a whole number of at least 1 (0 would return the start unchanged)."""
+    try:
+        n = int(v)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{v!r}: give a whole number of iterations, at least 1 "
+                                         "(e.g. 40)")
+    return n
 
 
 def _bound_arg(v):

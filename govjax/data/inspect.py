@@ -17,7 +17,10 @@ STD_READING = ("the samples as read, one every sampling_s, gaps interpolated; no
 def summary(rec) -> dict:
     """What ``govjax data inspect`` prints: the summary keys, then the report.
 
-    ``span_s`` (first sample to the end of the last, gaps included), ``sampling_s`` (the
+    ``span_s`` (first sample to the end of the last, gaps included: n samples every
+    ``sampling_s`` span n x sampling_s), ``duration_s`` (first sample to the last of each
+    segment, summed, gaps excluded: (n - 1) x sampling_s, what a simulation covers and every
+    result's ``duration_s``), ``sampling_s`` (the
     file's sampling interval), ``effective_resolution_s`` (median time between value
     changes), ``gaps`` (each: start, length_s, action), ``mean_offset_hz`` (50 - mean),
     ``std_hz`` (= ``std_hz_raw_samples``: the std of the samples as read, one every
@@ -49,6 +52,7 @@ def summary(rec) -> dict:
         start=None if segs[0].start is None else str(segs[0].start),
         end=None if segs[-1].end is None else str(segs[-1].end),
         span_s=float(span),
+        duration_s=float(sum((x.n - 1) * x.interval_s for x in segs)),
         sampling_s=float(r.get("sampling_s", iv)),
         interval_s=float(iv),
         samples=int(sum(x.n for x in segs)),
@@ -85,9 +89,11 @@ def summary_text(s: dict) -> str:
     L = [f"{s['source']}  [{s['format']}]"]
     if s.get("no_date"):
         L.append(f"  times: {s['no_date']}")
-    L.append(f"  from {s['start'] or '0 s'} to {s['end'] or ''}: span {s['span_s']:.0f} s "
-             f"({s['span_s'] / 86400:.2f} days), {s['samples']} samples in {s['segments']} "
-             f"segment{'s' if s['segments'] != 1 else ''}")
+    L.append(f"  from {s['start'] or '0 s'} to {s['end'] or format(s['span_s'], 'g') + ' s'}: "
+             f"span {s['span_s']:.0f} s ({s['span_s'] / 86400:.2f} days, to the end of the "
+             f"last sample), {s['samples']} samples in {s['segments']} segment"
+             f"{'s' if s['segments'] != 1 else ''}; duration {s['duration_s']:g} s (first to "
+             "last sample, gaps excluded: the duration_s of a simulation)")
     eff = s["effective_resolution_s"]
     L.append(f"  sampling {s['sampling_s']:g} s; " + (
         f"values change every ~{eff:g} s (effective resolution)" if eff is not None else

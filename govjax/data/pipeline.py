@@ -49,6 +49,8 @@ DUPLICATE_RULES = ("refuse", "first", "last", "mean")
 ORDER_RULES = ("refuse", "sort")
 LONG_GAP_RULES = ("split", "refuse", "interpolate")
 MAX_LISTED = 200
+MAX_NUMERIC_STEP_S = 60.0
+"""Numeric times (seconds from the start) further apart than this [s] are refused (ms?)."""
 """At most this many gaps, spikes, files and segments are listed in a report."""
 SNAP_TOL = 0.01
 """Timestamps within this fraction of the interval of a grid point are snapped to it."""
@@ -219,6 +221,12 @@ def _time_axis(rows: _Rows, kind, lay0, rules: Rules, q: Quantity, rep) -> tuple
         else:
             rep["time_format"] = "numeric, read as seconds from the start"
             relative = True
+            step = _median_step_ns(rows.ns) / 1e9
+            if step >= MAX_NUMERIC_STEP_S:   # milliseconds read as seconds would look so
+                raise DataError(f"{rows.members[0].name}: the time column {str(lay0.tname)!r} "
+                                f"holds plain numbers {step:g} apart, as seconds one sample every "
+                                f"{step:g} s, too sparse for a governor: if they are "
+                                "milliseconds, divide them by 1000 (or give ISO 8601 times)")
     elif kind == "time-of-day":
         rep["time_format"] = ("times of day without a date: read as one day (seconds from "
                               "midnight); the record has no date")
@@ -585,7 +593,8 @@ def _segments(grid, bounds, interval_s, resample, at: _Clock, rep) -> list:
     rep["samples"] = int(sum(x.size for x, _, _ in seg_recs))
     rep["start"] = None if seg_recs[0][2] is None else str(seg_recs[0][2])
     rep["segments"] = [dict(start=None if t is None else str(t), samples=int(x.size),
-                            duration_s=float(x.size * iv)) for x, iv, t in seg_recs[:MAX_LISTED]]
+                            duration_s=float((x.size - 1) * iv))    # first to last sample
+                       for x, iv, t in seg_recs[:MAX_LISTED]]
     rep["segment_count"] = len(seg_recs)
     return seg_recs
 

@@ -268,12 +268,15 @@ def interp_reading(interp: str, eff: float, interval_s: float) -> tuple[str, boo
     if interp in ("hold", "linear"):
         return interp, False, f"{interp} (as requested)"
     if interp == "auto":
+        if not np.isfinite(eff):
+            return "linear", True, "change-point (auto: the values never change)"
         if eff >= 3 * interval_s:
             return "linear", True, (f"change-point (auto: values change every ~{eff:g} s >= 3 x "
                                     f"the {interval_s:g} s interval)")
         return "linear", False, (f"linear (auto: values change every ~{eff:g} s, "
                                  f"< 3 x the {interval_s:g} s interval)")
-    return "linear", True, f"change-point (as requested; values change every ~{eff:g} s)"
+    return "linear", True, ("change-point (as requested; " + (
+        f"values change every ~{eff:g} s)" if np.isfinite(eff) else "the values never change)"))
 
 
 def input_for_scan(record: FrequencyRecord, interp: str = "auto") -> tuple[np.ndarray, str, str]:

@@ -33,6 +33,10 @@ from jax import lax
 from . import filters
 from .numerics import TD_MAX_S
 
+MIN_DT_S = 1e-4
+"""The finest integration step accepted [s]: far below every time constant of the model, and
+finer steps would only fill memory (the delay buffer holds Td / dt entries)."""
+
 
 class GovernorParams(NamedTuple):
     """The settings a plant owner can change (docs/model.md section 2). Floats, or arrays when
@@ -146,6 +150,10 @@ class StepConfig:
         filters.check_mode(mode)
         if not dt > 0:
             raise ValueError(f"integration step dt = {dt} must be > 0 s")
+        if dt < MIN_DT_S:
+            raise ValueError(f"integration step dt = {dt:g} s is finer than {MIN_DT_S:g} s: the "
+                             "model's fastest time constants are ~0.1 s, so a finer step changes "
+                             f"nothing but the cost; use dt >= {MIN_DT_S:g} s (default 0.01 s)")
         if max_delay is None:
             max_delay = TD_MAX_S if mech is None else float(mech.td)
         if not (math.isfinite(max_delay) and max_delay >= 0):
