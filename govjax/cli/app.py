@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from . import (calibrate, data, fcr, gvo, pareto, plant, report, reproduce, simulate,
@@ -92,6 +93,9 @@ def main(argv=None) -> int:
             print(json.dumps(jsonable(e.result), indent=2, allow_nan=False))
         print(f"govjax {args.command}: {_one_line(str(e))}", file=sys.stderr)
         return 3
+    except BrokenPipeError:     # the reader of stdout (e.g. head) has gone: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (ValueError, OSError, CLIError, ImportError) as e:
         if args.debug:
             raise

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from . import options as cli
 from .choices import DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE
@@ -63,6 +64,8 @@ def proxy_from(args):
     days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
     if days is not None and not days > 0:
         raise ValueError(f"--proxy-days {args.proxy_days} must be > 0 or 'all'")
+    if not (math.isfinite(args.proxy_dt) and args.proxy_dt > 0):
+        raise ValueError(f"--proxy-dt {args.proxy_dt:g} must be > 0 s (e.g. 0.05)")
     return Proxy(dt=args.proxy_dt, days=days)
 
 

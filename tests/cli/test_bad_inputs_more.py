@@ -1,0 +1,160 @@
+"""A further set of bad inputs (a fresh sweep over every command): each ends in a clear one-line
+error (exit 2, or 3 for unstable settings) naming the problem and the fix, writes nothing, or
+gives the right result checked by hand. Tiny records (minutes), so the module is cheap."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from govjax.cli.app import main
+
+
+def _csv(path, times, values, header="time,frequency_hz"):
+    with open(path, "w") as fh:
+        fh.write(header + "\n")
+        for t, v in zip(times, values):
+            fh.write(f"{t},{v}\n")
+    return str(path)
+
+
+def _iso(n):
+    return [f"2015-01-05T00:{i // 60:02d}:{i % 60:02d}Z" for i in range(n)]
+
+
+def _hz(n, seed=1):
+    rng = np.random.default_rng(seed)
+    return 50 + 0.05 * np.sin(2 * np.pi * np.arange(n) / 120) + 0.01 * rng.standard_normal(n)
+
+
+@pytest.fixture
+def ok_csv(tmp_path):
+    return _csv(tmp_path / "ok.csv", _iso(180), _hz(180))
+
+
+def _snapshot(folder):
+    return {p: os.path.getmtime(os.path.join(folder, p)) for p in sorted(os.listdir(folder))}
+
+
+def _run(argv, capsys):
+    code = main(argv)
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err.strip()
+
+
+def _one_line(err):
+    assert "Traceback" not in err and "internal error" not in err
+    assert len(err.splitlines()) == 1, err
+    return err
+
+
+def test_negative_min_segment_is_refused(ok_csv, tmp_path, capsys):
+    before = _snapshot(tmp_path)
+    code, out, err = _run(["simulate", "--data", ok_csv, "--dt", "0.05", "--min-segment", "-5"],
+                          capsys)
+    assert code == 2 and out == ""
+    assert "--min-segment -5" in _one_line(err) and "0 s or more" in err
+    assert _snapshot(tmp_path) == before
+
+
+def test_nan_min_segment_is_refused(ok_csv, capsys):
+    code, _, err = _run(["simulate", "--data", ok_csv, "--min-segment", "nan"], capsys)
+    assert code == 2 and "--min-segment nan" in _one_line(err)
+
+
+def test_record_shorter_than_min_segment_is_refused(tmp_path, capsys):
+    # two samples one second apart: 1 s of data, which no segment of a split record may be
+    path = _csv(tmp_path / "two.csv", _iso(2), [50.01, 49.99])
+    code, out, err = _run(["simulate", "--data", path, "--dt", "0.05", "--json"], capsys)
+    assert code == 2 and out == ""
+    assert "spans only 1 s (2 samples)" in _one_line(err) and "--min-segment 60" in err
+    assert "longer record" in err
+
+
+def test_dt_far_too_fine_is_refused_not_aborted(ok_csv, capsys):
+    # dt 1e-9 s used to abort the process in XLA (a delay buffer of 1e8 entries)
+    code, out, err = _run(["simulate", "--data", ok_csv, "--dt", "1e-9"], capsys)
+    assert code == 2 and out == ""
+    assert "dt = 1e-09 s" in _one_line(err) and "use dt >= 0.0001 s" in err
+
+
+def test_tune_zero_iterations_is_refused(ok_csv, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["tune", "--data", ok_csv, "--max-freq-std", "default", "--iterations", "0"])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert e.value.code == 2 and "--iterations" in err and "at least 1" in err
+
+
+def test_tune_zero_proxy_dt_is_refused(ok_csv, capsys):
+    # it used to fall back to --dt without a word
+    code, out, err = _run(["tune", "--data", ok_csv, "--dt", "0.05", "--max-freq-std", "default",
+                           "--proxy-dt", "0", "--json"], capsys)
+    assert code == 2 and out == ""
+    assert "--proxy-dt 0 must be > 0 s" in _one_line(err)
+
+
+def test_millisecond_times_are_not_read_as_seconds(tmp_path, capsys):
+    path = _csv(tmp_path / "ms.csv", np.arange(180) * 1000.0, _hz(180))
+    code, out, err = _run(["simulate", "--data", path, "--json"], capsys)
+    assert code == 2 and out == ""
+    assert "1000 apart" in _one_line(err) and "milliseconds, divide them by 1000" in err
+    code, _, err = _run(["data", "inspect", path], capsys)
+    assert code == 2 and "milliseconds" in err
+
+
+def _low_inertia_plant(tmp_path):
+    # a slow servo, a long delay and a small inertia: Table 3's second row (kp 2, ki 0.833)
+    # has a growing mode on it, the in-service Table 1 settings do not
+    p = tmp_path / "slow.toml"
+    p.write_text("[actuator]\nty_s = 1.5\ndelay_s = 0.4\n[grid]\nm_s = 2.0\n")
+    return str(p)
+
+
+def test_reproduce_checks_every_row_on_the_plant(ok_csv, tmp_path, capsys):
+    plant = _low_inertia_plant(tmp_path)
+    out_dir = tmp_path / "results"
+    code, _, err = _run(["reproduce", "--table", "3", "--data", ok_csv, "--plant", plant,
+                         "--dt", "0.05", "--out", str(out_dir)], capsys)
+    assert code == 3
+    assert "Table 3's row '2: Kp 2.0, Ki 0.833'" in _one_line(err) and "unstable" in err
+    assert "check the plant's constants" in err
+    assert not out_dir.exists()
+
+
+def test_report_checks_the_tables_not_only_the_settings_in_service(ok_csv, tmp_path, capsys):
+    plant = _low_inertia_plant(tmp_path)
+    out_dir = tmp_path / "rep"
+    code, _, err = _run(["report", "--data", ok_csv, "--plant", plant, "--no-tune",
+                         "--out", str(out_dir)], capsys)
+    assert code == 3 and "Table 3's row" in _one_line(err) and "plant's constants" in err
+    assert not out_dir.exists() or os.listdir(out_dir) == []
+
+
+def test_inspect_span_and_duration(tmp_path, capsys):
+    # 180 samples one second apart: span 180 s (to the end of the last), duration 179 s
+    path = _csv(tmp_path / "secs.csv", np.arange(180) * 1.0, _hz(180))
+    code, out, _ = _run(["data", "inspect", path, "--json"], capsys)
+    s = json.loads(out)
+    assert code == 0 and s["span_s"] == 180.0 and s["duration_s"] == 179.0
+    assert [g["duration_s"] for g in s["report"]["segments"]] == [179.0]
+    code, out, _ = _run(["data", "inspect", path], capsys)
+    assert "from 0 s to 180 s:" in out and "duration 179 s" in out
+
+
+def test_inspect_segments_agree_with_simulate(tmp_path, capsys):
+    # 300 s, a 200 s hole, 300 s: two segments of 299 s each, split (max gap 60 s)
+    t = np.concatenate([np.arange(300), 500 + np.arange(300)]) * 1.0
+    path = _csv(tmp_path / "gap.csv", t, _hz(600))
+    code, out, _ = _run(["data", "inspect", path, "--max-gap", "60", "--json"], capsys)
+    s = json.loads(out)
+    assert code == 0 and s["duration_s"] == 598.0
+    assert [g["duration_s"] for g in s["report"]["segments"]] == [299.0, 299.0]
+
+
+def test_auto_reading_of_unchanging_values_says_so():
+    from govjax.data.records import interp_reading
+
+    for interp in ("auto", "change-point"):
+        text = interp_reading(interp, float("inf"), 1.0)[2]
+        assert "inf" not in text and "never change" in text
