@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .tune import add_tuner_options, problem_from_args
+from .tune import MAX_HOURS, STEPS_PER_S, add_tuner_options, problem_from_args
 
 
 def register(subparsers, common=None):
@@ -44,11 +44,6 @@ def register(subparsers, common=None):
     return p
 
 
-STEPS_PER_S = 1e7
-"""Integration steps per second that the estimate assumes (one setting's scan on a CPU core,
-measured here at ~1e7 steps/s at dt 0.01 s: a day in about a second)."""
-MAX_HOURS = 3.0
-"""A front estimated to take longer than this is refused (with the estimate and the fix)."""
 MAX_POINTS = 200
 """Most points of one front (they are optimised as one vmapped batch)."""
 PAPER_POINTS = 16

@@ -48,6 +48,31 @@ def add_wear_objective_options(g) -> None:
                         "exact results; default: no bound)")
 
 
+STEPS_PER_S = 1e7
+"""Integration steps per second that the estimates of ``tune`` and ``pareto`` assume (one
+setting's scan on a CPU core, measured here at ~1e7 steps/s at dt 0.01 s: a day in a second)."""
+MAX_HOURS = 3.0
+"""A run estimated to take longer than this is refused (with the estimate and the fix)."""
+EXACT_RUNS = 4
+"""Exact simulations of the whole record besides the optimisation (start, tuned, hold-out)."""
+
+
+def check_tune_cost(args, n_samples: int, interval_s: float) -> None:
+    """Refuse a tuning that would run for hours: the proxy's steps (every iteration, value and
+    gradient ~3 passes) and the exact re-evaluations, at ``STEPS_PER_S``."""
+    record_s = max(n_samples - 1, 1) * interval_s
+    days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
+    proxy_s = record_s if days is None else min(record_s, days * 86400.0)
+    steps = 3.0 * args.iterations * proxy_s / args.proxy_dt + EXACT_RUNS * record_s / args.dt
+    hours = steps / STEPS_PER_S / 3600.0
+    if hours > MAX_HOURS:
+        raise cli.CLIError(f"--iterations {args.iterations}: the tuning would take about "
+                           f"{hours:.3g} h ({steps:.3g} integration steps at ~{STEPS_PER_S:.0e} "
+                           f"steps/s), above the {MAX_HOURS:g} h this command allows: give fewer "
+                           "--iterations (default 40), a smaller --proxy-days or a shorter "
+                           "period (--start/--end)")
+
+
 def objective_from(args):
     """The wear objective of --objective (a one-line error naming the choices)."""
     from ..analysis.tuning.objective import parse_objective
@@ -151,6 +176,8 @@ def run(args) -> dict:
     from ..report.text import format_tune
 
     rec = cli.load_record(args)
+    proxy_from(args)                       # --proxy-days/--proxy-dt named before the estimate
+    check_tune_cost(args, rec.n, rec.interval_s)
     tune_rec, hold_rec = split_holdout(rec, args.holdout_days)
     df, numerics, info = cli.prepared_input(args, tune_rec)
     hold_df = None

@@ -162,8 +162,10 @@ def synthetic_nordic(days: float = 31, seed: int = 2012, interval_s: float = 1.0
     if seed is None or isinstance(seed, bool) or int(seed) != seed:
         raise DataError(f"seed={seed!r} must be an integer (the record is deterministic per seed; "
                         "default 2012)")
-    if not (days > 0) or not (interval_s > 0):
-        raise DataError(f"days={days} and interval_s={interval_s} must be > 0")
+    for name, v in (("days", days), ("interval_s", interval_s)):
+        if not v > 0:
+            raise DataError(f"{name}={v} must be > 0 (the synthetic record's length in days "
+                            "and its sampling interval in seconds)")
     n = int(round(days * 86400.0 / interval_s))
     if n < 2:
         raise DataError(f"days={days} at interval_s={interval_s} gives fewer than two samples")

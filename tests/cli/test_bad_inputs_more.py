@@ -158,3 +158,17 @@ def test_auto_reading_of_unchanging_values_says_so():
     for interp in ("auto", "change-point"):
         text = interp_reading(interp, float("inf"), 1.0)[2]
         assert "inf" not in text and "never change" in text
+
+
+def test_tune_estimates_its_cost_and_refuses_hours(ok_csv, capsys):
+    # 1e9 iterations on 179 s: 3 x 1e9 x 179 / 0.05 proxy steps + 4 x 179 / 0.05 exact steps
+    # = 1.074e13 steps, at 1e7 steps/s about 298 h
+    code, out, err = _run(["tune", "--data", ok_csv, "--dt", "0.05", "--max-freq-std", "default",
+                           "--iterations", "1000000000"], capsys)
+    assert code == 2 and out == ""
+    assert "about 298 h" in _one_line(err) and "fewer --iterations" in err
+
+
+def test_synthetic_days_zero_names_only_days(capsys):
+    code, _, err = _run(["simulate", "--days", "0"], capsys)
+    assert code == 2 and "--days 0" in _one_line(err) and "interval_s" not in err.split(" (")[0]
