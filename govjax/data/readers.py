@@ -68,6 +68,25 @@ SPIKE_BAND_HZ = (47.5, 52.5)
 below 47.5 Hz and above 51.5-52.5 Hz, so a measured value outside is a glitch)."""
 
 
+OTHER_QUANTITY_WORDS = ("gvo", "guide_vane", "guidevane", "opening", "servo", "stroke", "wicket",
+                        "power", "mw")
+"""Words in a column's name that say it holds a guide-vane opening or a power, not a frequency."""
+
+
+def _not_other_quantity(rep: dict, column, src: str) -> None:
+    """Refuse a frequency read from a column that was not chosen by the user and whose name
+    says it holds an opening or a power (e.g. a GVO file given as the frequency data)."""
+    name = str(rep.get("columns", {}).get("frequency"))
+    norm = name.strip().lower().replace(" ", "_").replace("-", "_")
+    other = any(w in norm for w in OTHER_QUANTITY_WORDS[:-1]) or "mw" in norm.split("_")
+    if column is None and "freq" not in norm and other:
+        f = (rep.get("files") or [src])[0]
+        raise DataError(f"{f}: its column {name!r} is named as a guide-vane opening or a power, "
+                        "not a grid frequency: give the frequency file here (a GVO file goes to "
+                        "govjax gvo or calibrate), or pass column= if that column really is a "
+                        "frequency")
+
+
 def read_frequency(source, *, format: str = "auto", column: Optional[str] = None,
                    time_column: Optional[str] = None, unit: str = "auto",
                    tz: Optional[str] = None, max_gap_s: float = 300.0,
@@ -94,6 +113,7 @@ def read_frequency(source, *, format: str = "auto", column: Optional[str] = None
                                      long_gaps=long_gaps, duplicates=duplicates, order=order,
                                      resample=resample, start=start, end=end,
                                      dayfirst=dayfirst, date_format=date_format)
+    _not_other_quantity(rep, column, src)
     mean, std = mean_std([x for x, _, _ in seg_recs])
     rep["mean_offset_hz"] = float(F0 - mean)
     rep["std_hz"] = std

@@ -172,3 +172,16 @@ def test_tune_estimates_its_cost_and_refuses_hours(ok_csv, capsys):
 def test_synthetic_days_zero_names_only_days(capsys):
     code, _, err = _run(["simulate", "--days", "0"], capsys)
     assert code == 2 and "--days 0" in _one_line(err) and "interval_s" not in err.split(" (")[0]
+
+
+def test_gvo_file_given_as_frequency_is_refused(tmp_path, capsys):
+    # an opening of 0.5 pu used to be read as a +0.5 Hz deviation (10 min outside the band)
+    path = _csv(tmp_path / "gvo.csv", _iso(180), 0.5 + 0.01 * np.sin(np.arange(180) / 30),
+                header="time,gvo")
+    before = _snapshot(tmp_path)
+    code, out, err = _run(["data", "inspect", path], capsys)
+    assert code == 2 and out == ""
+    assert "'gvo' is named as a guide-vane opening" in _one_line(err) and "--column" in err
+    code, _, err = _run(["simulate", "--data", path, "--dt", "0.05"], capsys)
+    assert code == 2 and "govjax gvo" in err
+    assert _snapshot(tmp_path) == before
