@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import math
+
 from .choices import FIT_BOUNDS as BOUNDS, FIT_ITERATIONS, FIT_NAMES, FIT_STARTS
-from .options import add_force_option, check_outputs
+from .options import GVO_FLAGS, CLIError, add_force_option, check_outputs, cli_words
 from .options import (add_data_options, add_gvo_options, add_numerics_options, add_plant_options,
                       add_settings_options, emit, load_record, numerics_from, plant_from,
                       settings_from)
@@ -28,8 +30,10 @@ def _window(text):
     try:
         a, b = (float(x) for x in text.split(","))
     except ValueError:
+        a, b = -1.0, 0.0
+    if not (math.isfinite(a) and math.isfinite(b) and a >= 0 and b > 0):
         raise DataError(f"--plot-window {text!r}: give START,LENGTH in seconds from the first "
-                        "fitted sample, e.g. 0,600") from None
+                        "fitted sample (START >= 0, LENGTH > 0), e.g. 0,600")
     return a, b
 
 
@@ -51,9 +55,20 @@ def run(args):
     check_outputs(args, files={"--out": args.out}, images={"--plot": args.plot})
     if not args.data:
         raise DataError("give the measured frequency of the same period with --data FREQ_FILE")
-    g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
-                 unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
-                 start=args.gvo_start, end=args.gvo_end)
+    if not (math.isfinite(args.settle) and args.settle >= 0):
+        raise CLIError(f"--settle {args.settle:g} must be >= 0 s (the settling time left out of "
+                       "the residual; default 300)")
+    for flag, n, default in (("--starts", args.starts, FIT_STARTS),
+                             ("--iterations", args.iterations, FIT_ITERATIONS)):
+        if n < 1:
+            raise CLIError(f"{flag} {n} must be at least 1 (default {default})")
+    _window(args.plot_window)              # named before minutes of fitting
+    try:
+        g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
+                     unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
+                     start=args.gvo_start, end=args.gvo_end)
+    except DataError as e:       # the GVO file's flags, not the frequency's
+        raise CLIError(cli_words(str(e), GVO_FLAGS)) from None
     freq = load_record(args)
     plant = plant_from(args)
     params = settings_from(args, plant)

@@ -92,6 +92,7 @@ def check_front_period(path: str, rec) -> str:
     except ValueError:
         raise CLIError(f"--pareto {path}: not a JSON file: give the file that govjax pareto "
                        "--json FILE wrote") from None
+    _check_points(path, front)
     data = front.get("data") if isinstance(front, dict) else None
     if not isinstance(data, dict):
         return "the front's file does not say on which period it was computed (not checked)"
@@ -103,6 +104,19 @@ def check_front_period(path: str, rec) -> str:
                        f"{_period(here)}: run govjax pareto on the same --data and "
                        "--start/--end, or leave --pareto out (the report then computes its own)")
     return f"computed on the same period ({_period(here)})"
+
+
+def _check_points(path: str, front) -> None:
+    """A front holds a point with a number for ``distance_pu`` and ``freq_std_hz``
+    (a dict with ``points`` or ``front``, or a list of points), else it is refused."""
+    pts = front.get("points", front.get("front")) if isinstance(front, dict) else front
+    ok = isinstance(pts, list) and any(
+        isinstance(q, dict) and all(isinstance(q.get(k), (int, float)) and not isinstance(
+            q.get(k), bool) for k in ("distance_pu", "freq_std_hz")) for q in pts)
+    if not ok:
+        raise CLIError(f"--pareto {path}: holds no front (a list of points, each with "
+                       "distance_pu and freq_std_hz): give the file that govjax pareto --json "
+                       "FILE wrote")
 
 
 def _written(folder: str, fmt: str) -> list:

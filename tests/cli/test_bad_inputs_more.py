@@ -185,3 +185,33 @@ def test_gvo_file_given_as_frequency_is_refused(tmp_path, capsys):
     code, _, err = _run(["simulate", "--data", path, "--dt", "0.05"], capsys)
     assert code == 2 and "govjax gvo" in err
     assert _snapshot(tmp_path) == before
+
+
+def test_report_refuses_a_file_that_holds_no_front(ok_csv, tmp_path, capsys):
+    bad = tmp_path / "notfront.json"
+    bad.write_text('{"a": 1}')
+    code, _, err = _run(["report", "--data", ok_csv, "--pareto", str(bad), "--no-tune",
+                         "--out", str(tmp_path / "rep")], capsys)
+    assert code == 2 and "holds no front" in _one_line(err) and "govjax pareto --json" in err
+    assert not (tmp_path / "rep" / "report.html").exists()
+
+
+@pytest.mark.parametrize("flag,value,words", [
+    ("--settle", "-1", "--settle -1 must be >= 0 s"),
+    ("--starts", "0", "--starts 0 must be at least 1"),
+    ("--iterations", "0", "--iterations 0 must be at least 1"),
+    ("--plot-window", "0", "--plot-window '0': give START,LENGTH"),
+])
+def test_calibrate_checks_its_options_before_reading(ok_csv, tmp_path, capsys, flag, value,
+                                                     words):
+    gvo = _csv(tmp_path / "gvo.csv", _iso(180), np.full(180, 0.5), header="time,gvo")
+    code, _, err = _run(["calibrate", gvo, "--data", ok_csv, flag, value], capsys)
+    assert code == 2 and words in _one_line(err)
+
+
+def test_calibrate_names_the_gvo_flags(ok_csv, tmp_path, capsys):
+    # a GVO in percent given as pu: the fix must name --gvo-unit, not the frequency's --unit
+    gvo = _csv(tmp_path / "gvo.csv", _iso(180), np.full(180, 50.0), header="time,gvo")
+    code, _, err = _run(["calibrate", gvo, "--data", ok_csv, "--gvo-unit", "pu"], capsys)
+    assert code == 2 and "--gvo-unit percent" in _one_line(err)
+    assert "--unit pu" not in err.replace("--gvo-unit", "") and "stroke=" not in err
