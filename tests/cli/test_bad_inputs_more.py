@@ -215,3 +215,48 @@ def test_calibrate_names_the_gvo_flags(ok_csv, tmp_path, capsys):
     code, _, err = _run(["calibrate", gvo, "--data", ok_csv, "--gvo-unit", "pu"], capsys)
     assert code == 2 and "--gvo-unit percent" in _one_line(err)
     assert "--unit pu" not in err.replace("--gvo-unit", "") and "stroke=" not in err
+
+
+def _fcr_log(path, f, p):
+    t = np.arange(f.size) * 0.1
+    with open(path, "w") as fh:
+        fh.write("time_s,frequency_hz,power_pu\n")
+        for row in zip(t, f, p):
+            fh.write("%g,%.6f,%.6f\n" % row)
+    return str(path)
+
+
+def test_fcr_sine_log_of_noise_is_refused(tmp_path, capsys):
+    # noise crosses 50 Hz every few tenths of a second: it used to be "evaluated" as a 0.4 s sine
+    rng = np.random.default_rng(3)
+    path = _fcr_log(tmp_path / "noise.csv", 50 + 0.1 * rng.standard_normal(3000),
+                    0.01 * rng.standard_normal(3000))
+    code, out, err = _run(["fcr", "evaluate", path, "--test", "sine", "--json"], capsys)
+    assert code == 2 and out == ""
+    assert "no sine test in the frequency" in _one_line(err) and "--test" in err
+
+
+def test_fcr_ideal_sine_log_passes(tmp_path, capsys):
+    # a 60 s sine of 0.1 Hz and a unit answering in phase with the full capacity
+    # (0.1 Hz / 50 / bp 0.04 = 0.05 pu): |F| = 1, phase 0 by hand
+    t = np.arange(3000) * 0.1
+    f = 50 + 0.1 * np.sin(2 * np.pi * t / 60)
+    path = _fcr_log(tmp_path / "ideal.csv", f, -0.05 * (f - 50) / 0.1)
+    code, out, _ = _run(["fcr", "evaluate", path, "--test", "sine", "--json"], capsys)
+    res = json.loads(out)
+    assert code == 0
+    flat = json.dumps(res)
+    assert '"gain": 1.0' in flat or abs(_first(res, "gain") - 1.0) < 0.01
+
+
+def _first(obj, key):
+    if isinstance(obj, dict):
+        if key in obj and isinstance(obj[key], (int, float)):
+            return obj[key]
+        obj = list(obj.values())
+    if isinstance(obj, list):
+        for v in obj:
+            got = _first(v, key)
+            if got is not None:
+                return got
+    return None

@@ -94,6 +94,9 @@ def logging_findings(log: TestLog, prod, test: str = "sine") -> list:
 
 
 # ----------------------------------------------------------------------------- sine tests
+_SINE_FIX = ("give a log of a sine test (several whole periods of one test period, Tab. 6) of "
+             "this product, or name the test the logs hold (--test, --product)")
+
 def sine_segments(log: TestLog, pr: Product) -> list:
     """[(period, i0, i1), ...]: the sine tests in a log, each period estimated from the upward
     crossings of the control error through its centre (snapped to Tab. 6 within 2 %), fitted
@@ -103,14 +106,14 @@ def sine_segments(log: TestLog, pr: Product) -> list:
     tc = log.t[k] - e[k] * (log.t[k + 1] - log.t[k]) / (e[k + 1] - e[k])
     if tc.size < 3:
         raise ValueError(f"{log.path}: fewer than two whole sine periods around "
-                         f"{pr.centre_hz:g} Hz in the frequency")
+                         f"{pr.centre_hz:g} Hz in the frequency: {_SINE_FIX}")
     d = np.diff(tc)
     cuts = [0] + [i for i in range(1, d.size) if abs(d[i] / d[i - 1] - 1) > 0.05] + [d.size]
     out = []
     for a, b in zip(cuts[:-1], cuts[1:]):
-        if b - a < 2:
-            continue
         period = float(np.mean(d[a:b]))
+        if b - a < 2 or not PERIODS[0] / 2 <= period <= 2 * PERIODS[-1]:
+            continue          # noise crossing the centre, not a test sine
         near = min(PERIODS, key=lambda q: abs(q / period - 1))
         if abs(near / period - 1) < PERIOD_SNAP:
             period = near
@@ -120,6 +123,10 @@ def sine_segments(log: TestLog, pr: Product) -> list:
         dt = float(np.median(np.diff(log.t)))
         i0 = max(0, i1 - int(round(n_fit * period / dt)))
         out.append((period, i0, i1))
+    if not out:
+        raise ValueError(f"{log.path}: no sine test in the frequency: it crosses "
+                         f"{pr.centre_hz:g} Hz at no steady period between {PERIODS[0] / 2:g} and "
+                         f"{2 * PERIODS[-1]:g} s: {_SINE_FIX}")
     return out
 
 
@@ -155,7 +162,9 @@ def step_ends(log: TestLog) -> np.ndarray:
         if lv[k] == -20 and lv[k + 1] == 20 and lv[k - 1] == 0 and lv[k + 2] == 0:
             return np.asarray([starts[k - 1], starts[k - 1], ends[k - 1], ends[k], ends[k + 1],
                                ends[k + 2]])
-    raise ValueError(f"{log.path}: no 50.0 / 49.9 / 50.1 / 50.0 Hz hold sequence in the frequency")
+    raise ValueError(f"{log.path}: no 50.0 / 49.9 / 50.1 / 50.0 Hz hold sequence in the frequency: "
+                     "give the log of the FCR-N step test, or name the test the logs hold "
+                     "(--test sine, steps or ramps)")
 
 
 def align_ramps(log: TestLog, pr: Product) -> np.ndarray:
