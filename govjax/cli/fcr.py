@@ -95,6 +95,12 @@ def run(args) -> dict:
     options = dict(t_fme=args.t_fme, mode_shifting=args.mode_shifting,
                    ramp_reading=args.ramp_times, req4_integrand=args.req4_integrand,
                    rated_mw=args.rated_mw)
+    if args.test is not None and not args.logs:
+        raise ValueError(f"--test {args.test} names the test of measured logs: give them as "
+                         "'govjax fcr evaluate LOG... --test ...', or leave --test out to simulate")
+    if args.logs and (args.write_logs or getattr(args, "paper_tables", False)):
+        raise ValueError(f"{'--write-logs' if args.write_logs else '--paper-tables'} simulates "
+                         "the tests, evaluate reads measured logs: give one or the other")
     if args.logs:
         return _evaluate_logs(args, settings_from(args, plant).bp)
     if getattr(args, "paper_tables", False):

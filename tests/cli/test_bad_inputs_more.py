@@ -260,3 +260,19 @@ def _first(obj, key):
             if got is not None:
                 return got
     return None
+
+
+@pytest.mark.parametrize("argv,words", [
+    (["fcr", "--test", "sine"], "--test sine names the test of measured logs"),
+    (["fcr", "evaluate", "LOG", "--test", "sine", "--write-logs", "W"],
+     "--write-logs simulates the tests, evaluate reads measured logs"),
+    (["fcr", "evaluate", "LOG", "--test", "sine", "--paper-tables"],
+     "--paper-tables simulates the tests"),
+])
+def test_fcr_options_that_contradict_are_refused(tmp_path, capsys, argv, words):
+    t = np.arange(3000) * 0.1
+    log = _fcr_log(tmp_path / "log.csv", 50 + 0.1 * np.sin(2 * np.pi * t / 60), np.zeros(3000))
+    argv = [log if a == "LOG" else str(tmp_path / "w") if a == "W" else a for a in argv]
+    code, out, err = _run(argv, capsys)
+    assert code == 2 and out == "" and words in _one_line(err)
+    assert sorted(os.listdir(tmp_path)) == ["log.csv"]
