@@ -209,5 +209,6 @@ def _band(b):
         return None
     lo, hi = float(b[0]), float(b[1])
     if not (lo < F0 < hi):
-        raise DataError(f"spike_band_hz=({lo:g}, {hi:g}) must contain 50 Hz (low < 50 < high)")
+        raise DataError(f"spike_band_hz= {lo:g} {hi:g} must contain 50 Hz (low < 50 < high): "
+                        "give a low bound below 50 and a high one above it, e.g. 47.5 52.5")
     return lo, hi
