@@ -92,9 +92,9 @@ def check_front_period(path: str, rec) -> str:
     except ValueError:
         raise CLIError(f"--pareto {path}: not a JSON file: give the file that govjax pareto "
                        "--json FILE wrote") from None
-    _check_points(path, front)
     data = front.get("data") if isinstance(front, dict) else None
     if not isinstance(data, dict):
+        _check_points(path, front)
         return "the front's file does not say on which period it was computed (not checked)"
     here = record_info(rec)
     same = (data.get("start") == here["start"]
@@ -103,6 +103,7 @@ def check_front_period(path: str, rec) -> str:
         raise CLIError(f"--pareto {path} was computed on {_period(data)}, but this report is on "
                        f"{_period(here)}: run govjax pareto on the same --data and "
                        "--start/--end, or leave --pareto out (the report then computes its own)")
+    _check_points(path, front)
     return f"computed on the same period ({_period(here)})"
 
 
