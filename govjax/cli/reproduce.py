@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 
 from .._json import jsonable
-from .stability import check_tables
+from .stability import unstable_rows
 from .options import (add_data_options, add_force_option, add_numerics_options, add_plant_options,
                       check_outputs, emit, load_record, numerics_from, numerics_info, plant_from,
                       prepared_input)
@@ -30,12 +31,18 @@ def run(args):
     check_outputs(args, dirs={"--out": (args.out, [f"table{args.table}{x}"
                                                    for x in (".md", ".json", ".png")])})
     plant = plant_from(args)
-    check_tables((args.table,), plant, numerics_from(args, "linear").dt)   # before reading
+    unstable = unstable_rows(args.table, plant, numerics_from(args, "linear").dt)
+    for u in unstable:        # simulated all the same (the table is the paper's), but said
+        print(f"govjax reproduce: warning: {u['message']}; its row is marked 'stable': false",
+              file=sys.stderr)
     rec = load_record(args)
     df, numerics, info = prepared_input(args, rec)
     res = reproduce.reproduce_table(args.table, df, interval_s=rec.interval_s, numerics=numerics,
                                     progress=args.progress, min_segment_s=args.min_segment,
                                     plant=plant)
+    for r in res["rows"]:
+        r["stable"] = not any(u["row"] == r.get("label") for u in unstable)
+    res["unstable_rows"] = unstable
     res["data"] = info
     res["plant"] = plant_dict(plant)
     res["numerics"] = numerics_info(numerics, info)

@@ -64,14 +64,35 @@ def check_result(res: dict, what: str = "the settings") -> None:
             dict(stable=False, diverged=why))
 
 
+
+TABLE_FIX = ("the paper's settings are fixed, so check the plant's constants (--plant file, --ty, "
+             "--td, --grid-m ...): on the paper's plant every row is stable")
+
+
 def check_tables(tables, plant, dt: float) -> None:
     """:func:`check_linear` for every row of the paper's Tables ``tables`` on ``plant`` at step
-    ``dt`` (the settings that ``govjax reproduce`` and ``govjax report`` simulate): the first
-    unstable row ends the command, named with its table."""
+    ``dt`` (the settings that ``govjax report`` simulates): the first unstable row ends the
+    command, named with its table."""
     from ..paper import TABLES
 
     for t in tables:
         for row in TABLES[t]:
-            check_linear(row.settings, plant, dt, f"the settings of Table {t}'s row {row.label!r}",
-                         "the paper's settings are fixed, so check the plant's constants (--plant "
-                         "file, --ty, --td, --grid-m ...): on the paper's plant every row is stable")
+            check_linear(row.settings, plant, dt, f"the settings of Table {t}'s row "
+                         f"{row.label!r}", TABLE_FIX)
+
+
+def unstable_rows(table: int, plant, dt: float) -> list:
+    """The rows of the paper's Table ``table`` whose closed loop is unstable on ``plant`` at
+    step ``dt`` (what ``govjax reproduce`` marks and warns about): each a dict with ``row``,
+    ``slowest_mode`` and ``message``."""
+    from ..paper import TABLES
+
+    out = []
+    for row in TABLES[table]:
+        try:
+            check_linear(row.settings, plant, dt, f"the settings of Table {table}'s row "
+                         f"{row.label!r}", TABLE_FIX)
+        except UnstableError as e:
+            out.append(dict(row=row.label, slowest_mode=e.result["slowest_mode"],
+                            message=str(e)))
+    return out

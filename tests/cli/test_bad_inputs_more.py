@@ -111,15 +111,18 @@ def _low_inertia_plant(tmp_path):
     return str(p)
 
 
-def test_reproduce_checks_every_row_on_the_plant(ok_csv, tmp_path, capsys):
+def test_reproduce_marks_and_warns_of_rows_unstable_on_the_plant(ok_csv, tmp_path, capsys):
     plant = _low_inertia_plant(tmp_path)
-    out_dir = tmp_path / "results"
-    code, _, err = _run(["reproduce", "--table", "3", "--data", ok_csv, "--plant", plant,
-                         "--dt", "0.05", "--out", str(out_dir)], capsys)
-    assert code == 3
-    assert "Table 3's row '2: Kp 2.0, Ki 0.833'" in _one_line(err) and "unstable" in err
-    assert "check the plant's constants" in err
-    assert not out_dir.exists()
+    code, out, err = _run(["reproduce", "--table", "3", "--data", ok_csv, "--plant", plant,
+                           "--dt", "0.05", "--json"], capsys)
+    res = json.loads(out)
+    assert code == 0
+    # rows 2-6 have a growing mode on this plant (the linearised loop), row 1 does not
+    assert [r["stable"] for r in res["rows"]] == [True] + [False] * 5
+    assert [u["row"] for u in res["unstable_rows"]][0] == "2: Kp 2.0, Ki 0.833"
+    warn = err.splitlines()
+    assert len(warn) == 5 and all("warning" in w and "check the plant's constants" in w
+                                  for w in warn)
 
 
 def test_report_checks_the_tables_not_only_the_settings_in_service(ok_csv, tmp_path, capsys):
