@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 
 from .choices import FIT_BOUNDS as BOUNDS, FIT_ITERATIONS, FIT_NAMES, FIT_STARTS
-from .options import GVO_FLAGS, CLIError, add_force_option, check_outputs, cli_words
+from .gvo import read_gvo_file
+from .options import CLIError, add_force_option, check_outputs
 from .options import (add_data_options, add_gvo_options, add_numerics_options, add_plant_options,
                       add_settings_options, emit, load_record, numerics_from, plant_from,
                       settings_from)
@@ -47,7 +48,6 @@ def calibrated_plant(plant, fitted: dict, source: str):
 
 def run(args):
     from ..analysis.calibrate import FitOptions, align, calibrate
-    from ..data.gvo import read_gvo
     from ..data.records import DataError
     from ..model.plant import plant_dict, plant_to_toml
 
@@ -63,12 +63,7 @@ def run(args):
         if n < 1:
             raise CLIError(f"{flag} {n} must be at least 1 (default {default})")
     _window(args.plot_window)              # named before minutes of fitting
-    try:
-        g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
-                     unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
-                     start=args.gvo_start, end=args.gvo_end)
-    except DataError as e:       # the GVO file's flags, not the frequency's
-        raise CLIError(cli_words(str(e), GVO_FLAGS)) from None
+    g = read_gvo_file(args)
     freq = load_record(args)
     plant = plant_from(args)
     params = settings_from(args, plant)

@@ -26,19 +26,11 @@ def _thresholds(text: Optional[str]):
 
 def run(args):
     from ..analysis.gvo import compare, gvo_summary
-    from ..data.gvo import read_gvo
     from ..model.plant import plant_dict
     from ..report.figures import plot_compare, plot_sweep
 
-    from ..data.records import DataError
-
     check_outputs(args, images={"--plot": args.plot, "--compare-plot": args.compare_plot})
-    try:
-        g = read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
-                     unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
-                     start=args.gvo_start, end=args.gvo_end)
-    except DataError as e:       # the GVO file's flags, not the frequency's
-        raise CLIError(cli_words(str(e), GVO_FLAGS)) from None
+    g = read_gvo_file(args)
     res = gvo_summary(g, _thresholds(args.thresholds))
     cols, unit = g.report.get("columns", {}), g.report.get("unit", {})
     files = []
@@ -100,3 +92,17 @@ def register(sub, common) -> None:
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
     add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run)
+
+
+def read_gvo_file(args):
+    """The measured GVO of ``govjax gvo`` and ``govjax calibrate`` (its errors name the GVO
+    file's flags, not the frequency's)."""
+    from ..data.gvo import read_gvo
+    from ..data.records import DataError
+
+    try:
+        return read_gvo(args.file, column=args.gvo_column, time_column=args.gvo_time_column,
+                        unit=args.gvo_unit, stroke=args.stroke, max_gap_s=args.gvo_max_gap,
+                        start=args.gvo_start, end=args.gvo_end)
+    except DataError as e:
+        raise CLIError(cli_words(str(e), GVO_FLAGS)) from None
