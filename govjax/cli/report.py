@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import shlex
 
-from .stability import check_linear
+from .stability import check_linear, check_tables
 from .options import CLIError
 from .options import (add_data_options, add_force_option, add_plant_options, check_outputs, emit,
                       load_record, plant_from)
@@ -35,6 +35,7 @@ def run(args):
     check_outputs(args, dirs={"--out": (args.out, _written(args.out, args.format_out))})
     plant = plant_from(args)
     check_linear(plant.settings, plant, 0.01, "the plant's settings in service")
+    check_tables((3, 4), plant, 0.01)      # the report simulates every row of both tables
     rec = load_record(args)
     period_note = check_front_period(args.pareto, rec) if args.pareto else None
     res = build_report(rec, args.out, fmt=args.format_out, quick=args.quick,
@@ -93,6 +94,7 @@ def check_front_period(path: str, rec) -> str:
                        "--json FILE wrote") from None
     data = front.get("data") if isinstance(front, dict) else None
     if not isinstance(data, dict):
+        _check_points(path, front)
         return "the front's file does not say on which period it was computed (not checked)"
     here = record_info(rec)
     same = (data.get("start") == here["start"]
@@ -101,7 +103,21 @@ def check_front_period(path: str, rec) -> str:
         raise CLIError(f"--pareto {path} was computed on {_period(data)}, but this report is on "
                        f"{_period(here)}: run govjax pareto on the same --data and "
                        "--start/--end, or leave --pareto out (the report then computes its own)")
+    _check_points(path, front)
     return f"computed on the same period ({_period(here)})"
+
+
+def _check_points(path: str, front) -> None:
+    """A front holds a point with a number for ``distance_pu`` and ``freq_std_hz``
+    (a dict with ``points`` or ``front``, or a list of points), else it is refused."""
+    pts = front.get("points", front.get("front")) if isinstance(front, dict) else front
+    ok = isinstance(pts, list) and any(
+        isinstance(q, dict) and all(isinstance(q.get(k), (int, float)) and not isinstance(
+            q.get(k), bool) for k in ("distance_pu", "freq_std_hz")) for q in pts)
+    if not ok:
+        raise CLIError(f"--pareto {path}: holds no front (a list of points, each with "
+                       "distance_pu and freq_std_hz): give the file that govjax pareto --json "
+                       "FILE wrote")
 
 
 def _written(folder: str, fmt: str) -> list:

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 
 from .._json import jsonable
+from .stability import unstable_rows
 from .options import (add_data_options, add_force_option, add_numerics_options, add_plant_options,
-                      check_outputs, emit, load_record, numerics_info, plant_from, prepared_input)
+                      check_outputs, emit, load_record, numerics_from, numerics_info, plant_from,
+                      prepared_input)
 
 
 def register(sub, common) -> None:
@@ -27,12 +30,19 @@ def run(args):
 
     check_outputs(args, dirs={"--out": (args.out, [f"table{args.table}{x}"
                                                    for x in (".md", ".json", ".png")])})
+    plant = plant_from(args)
+    unstable = unstable_rows(args.table, plant, numerics_from(args, "linear").dt)
+    for u in unstable:        # simulated all the same (the table is the paper's), but said
+        print(f"govjax reproduce: warning: {u['message']}; its row is marked 'stable': false",
+              file=sys.stderr)
     rec = load_record(args)
     df, numerics, info = prepared_input(args, rec)
-    plant = plant_from(args)
     res = reproduce.reproduce_table(args.table, df, interval_s=rec.interval_s, numerics=numerics,
                                     progress=args.progress, min_segment_s=args.min_segment,
                                     plant=plant)
+    for r in res["rows"]:
+        r["stable"] = not any(u["row"] == r.get("label") for u in unstable)
+    res["unstable_rows"] = unstable
     res["data"] = info
     res["plant"] = plant_dict(plant)
     res["numerics"] = numerics_info(numerics, info)
