@@ -194,8 +194,8 @@ md("""
 ## A live example (small data)
 
 The same API on 6 h of the embedded synthetic record with coarse numerics (dt 0.05 s), a
-6-point front with few iterations and a single tuning: seconds instead of minutes, and a rougher
-front than the week's above. The figures are not the week's.
+6-point front with few iterations, whose point at the default's std is `govjax tune`'s: seconds
+instead of minutes, and a rougher front than the week's above. The figures are not the week's.
 """)
 
 code("""
@@ -216,12 +216,14 @@ png = Path(tempfile.mkdtemp()) / "live_front.png"
 pareto_front(res, str(png), title="Live example: 6 h synthetic")
 from IPython.display import Image
 display(Image(str(png)))
-best = tune.tune(rec.df, max_freq_std="default", iterations=10, problem=problem)
-print("tuned:", {k: round(v, 5) for k, v in best["settings"].items()})
-print(f"distance {best['distance_pu']:.4f} strokes ({best['change_pct']['distance']:+.2f} %), "
-      f"std {best['freq_std_hz']:.6f} Hz ({best['change_pct']['freq_std']:+.3f} %) against the "
-      f"default's {best['default']['distance_pu']:.4f} strokes, "
-      f"{best['default']['freq_std_hz']:.6f} Hz on these 6 h")
+# the chosen point is tune's (least travel with the std at most the default's, the same
+# procedure as `govjax tune --max-freq-std default`): pareto ran it as the front's point there
+best, ref = res["chosen"], res["default"]
+if best:
+    print("tuned:", {k: round(v, 5) for k, v in best["settings"].items()})
+    print(f"distance {best['distance_pu']:.4f} strokes ({best['distance_pct'] - 100:+.2f} %), "
+          f"std {best['freq_std_hz']:.6f} Hz ({best['freq_std_pct'] - 100:+.3f} %) against the "
+          f"default's {ref['distance_pu']:.4f} strokes, {ref['freq_std_hz']:.6f} Hz on these 6 h")
 """)
 
 nb = nbf.v4.new_notebook()
