@@ -102,8 +102,9 @@ def test_movement_gradient_matches_finite_differences_at_a_warmer_temperature(ho
 
 
 def test_forward_and_reverse_mode_agree(hour):
-    """On 20 minutes: the two modes differentiate the same computation, at any length."""
-    df = hour[:1201]
+    """On 10 minutes: the two modes differentiate the same computation, at any length (the
+    length of the no-recompilation test below, whose forward-mode program this one compiles)."""
+    df = hour[:600]
     a = gradients(df, ALL_ON, method="forward")
     b = gradients(df, ALL_ON, method="reverse")
     for o in a["grad"]:
