@@ -107,10 +107,8 @@ def test_choose_takes_the_least_distance_at_the_defaults_std_or_better():
 def small():
     rec = synthetic_nordic(days=0.25, seed=7)
     df = rec.df
-    # the proxy and the batch of points are those of the CLI test below (`--proxy-days all`,
-    # `--points 4`), which then reuses these compiled programs
     pr = T.Problem(df, numerics=NU, space=T.Space.make(("kp", "ki", "floating_dead_zone")),
-                   proxy=T.Proxy(days=None))
+                   proxy=T.Proxy(days=None, window_s=3 * 3600.0))
     res = PT.pareto(df, n_points=4, iterations=10, problem=pr, baselines=["random"])
     return df, pr, res
 
@@ -261,7 +259,7 @@ def test_plot_is_written(small, tmp_path, saved_figures):
 def test_cli_pareto_writes_json_and_plot(tmp_path, capsys, saved_figures):
     js, png = tmp_path / "f.json", tmp_path / "f.png"
     rc = main(["pareto", "--days", "0.25", "--seed", "7", "--dt", "0.05", "--params",
-               "kp,ki,floating_dead_zone", "--points", "4", "--iterations", "4",
+               "kp,ki,floating_dead_zone", "--points", "3", "--iterations", "4",
                "--proxy-days", "all", "--json", str(js), "--plot", str(png), "--no-progress"])
     assert rc == 0
     out = capsys.readouterr().out

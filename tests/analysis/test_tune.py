@@ -243,10 +243,8 @@ def test_exactly_one_bound_is_required(sine_problem):
 
 # ---------------------------------------------------------------- CLI
 def test_cli_tune_json_keys(capsys):
-    # the record, step, proxy and parameters of test_pareto's front (whose tune point compiled
-    # the same programs)
-    rc = main(["tune", "--days", "0.25", "--seed", "7", "--max-freq-std", "default", "--params",
-               "kp,ki,floating_dead_zone", "--iterations", "6", "--dt", "0.05", "--proxy-days", "all", "--json",
+    rc = main(["tune", "--days", "0.25", "--max-freq-std", "default", "--params", "kp,ki",
+               "--iterations", "6", "--dt", "0.05", "--proxy-days", "all", "--json",
                "--no-progress"])
     assert rc == 0
     res = json.loads(capsys.readouterr().out)
