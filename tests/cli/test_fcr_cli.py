@@ -9,7 +9,6 @@ import pytest
 from govjax.cli import main as cli_main
 from govjax.analysis import fcr
 from govjax.analysis.fcr import logs
-from govjax.model.governor import GovernorParams as P
 
 SETTING = ["--kp", "3", "--ki", "0.8", "--dt", "0.02"]
 

@@ -4,7 +4,6 @@ local time, summer time included; folder, zip, 7z, list), DTU, Statnett, generic
 and property-based tests that feed random valid and broken files."""
 
 import gzip
-import io
 import json
 import math
 import zipfile

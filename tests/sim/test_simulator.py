@@ -1,6 +1,5 @@
 """The JAX scan against an independent plain-Python loop, numerics, and the step size."""
 
-import time
 
 import numpy as np
 import pytest
