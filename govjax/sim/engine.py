@@ -129,6 +129,9 @@ def make_config(interval_s: float, numerics: Numerics = Numerics(), mode: str = 
     n_sub = _ratio(interval_s, numerics.dt,
                    f"the input interval {interval_s} s must be a whole number of integration "
                    f"steps dt = {numerics.dt} s")
+    if not numerics.output_step > 0:
+        raise ValueError(f"the output step {numerics.output_step} s must be > 0 (a whole "
+                         f"number of integration steps dt = {numerics.dt} s, e.g. 0.2 s)")
     m_out = _ratio(numerics.output_step, numerics.dt,
                    f"the output step {numerics.output_step} s must be a whole number of "
                    f"integration steps dt = {numerics.dt} s")

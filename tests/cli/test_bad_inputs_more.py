@@ -279,3 +279,9 @@ def test_fcr_options_that_contradict_are_refused(tmp_path, capsys, argv, words):
     code, out, err = _run(argv, capsys)
     assert code == 2 and out == "" and words in _one_line(err)
     assert sorted(os.listdir(tmp_path)) == ["log.csv"]
+
+
+def test_zero_output_step_says_it_must_be_positive(ok_csv, capsys):
+    assert main(["simulate", "--data", str(ok_csv), "--output-step", "0", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "output step 0.0 s must be > 0" in err and "e.g. 0.2 s" in err
