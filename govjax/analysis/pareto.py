@@ -304,15 +304,18 @@ iteration: at the front's default 30, tune's default 40 (the same run as ``govja
 --max-freq-std default``)."""
 
 
-def _tune_point(problem: Problem, start: GovernorParams, iterations: int) -> Optional[dict]:
+def _tune_point(problem: Problem, start: GovernorParams, iterations: int,
+                tuned: Optional[dict] = None) -> Optional[dict]:
     """The front's point at the default's std: ``tune``'s least-wear setting with the std at
-    most the default's (None when ``tune`` finds none, e.g. under FCR constraints)."""
-    try:
-        t = tune(None, problem=problem, start=start, max_freq_std="default",
-                 iterations=max(1, round(TUNE_ITERATIONS_PER_FRONT * iterations)))
-    except InfeasibleError:
-        return None
-    p = GovernorParams(**t["settings"])
+    most the default's (None when ``tune`` finds none, e.g. under FCR constraints). ``tuned``:
+    the result of that ``tune`` run on ``problem`` where the caller has it already."""
+    if tuned is None:
+        try:
+            tuned = tune(None, problem=problem, start=start, max_freq_std="default",
+                         iterations=max(1, round(TUNE_ITERATIONS_PER_FRONT * iterations)))
+        except InfeasibleError:
+            return None
+    p = GovernorParams(**tuned["settings"])
     d = describe(problem, p, problem.exact([p])[0])
     d["std_bound_pct"] = 100.0
     d["role"] = "the default's std (tune)"
@@ -356,8 +359,10 @@ def _exact_points(problem: Problem, theta, eps2, snapped, extra=()) -> tuple:
 def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
           std_max_rel: Optional[float] = None, paper_points: Optional[list] = None,
           start: GovernorParams = GovernorParams(), snap_to_paper: bool = True,
-          tune_point: bool = True) -> dict:
+          tune_point=True) -> dict:
     """Trace the front (see the module docstring): all ``n_points`` settings optimised at once.
+    ``tune_point``: add ``tune``'s point at the default's std (True: run it; a dict: the result
+    of a ``tune(..., max_freq_std="default")`` on ``problem`` already run; False: leave it out).
 
     Phase 1 (half the iterations): point 0 minimises the std (a 1e-3 weight on the wear breaks
     ties), the last point minimises the wear with the std at most the top of the range, the others
@@ -397,7 +402,11 @@ def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
                   lr=0.04, lr_end=0.003, temperatures=(t_mid, t1), final_values=False,
                   desc="front, phase 2")
     theta, bias = _correct_bias(problem, r2, eps2, it2, t1)
-    tp = _tune_point(problem, start, iterations) if tune_point else None
+    tp = None
+    if isinstance(tune_point, dict):
+        tp = _tune_point(problem, start, iterations, tune_point)
+    elif tune_point:
+        tp = _tune_point(problem, start, iterations)
     kept, dropped = _exact_points(problem, theta, eps2, snapped, [] if tp is None else [tp])
     cost = {k: problem.counts[k] - counts_before.get(k, 0) for k in problem.counts}
     return dict(points=kept, dropped=dropped, std_range_pct=[100 * s_lo, 100 * s_hi],
@@ -537,9 +546,9 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
            constraints: Constraints = Constraints(), baselines: Sequence[str] = (),
            std_max_rel: Optional[float] = None, seed: int = 0, progress: bool = False,
            problem: Optional[Problem] = None, start: GovernorParams = GovernorParams(),
-           tune_point: bool = True) -> dict:
+           tune_point=True) -> dict:
     """Front, paper points, comparison and (optionally) baselines in one result dict
-    (``tune_point``: add ``tune``'s point at the default's std, see the module docstring)."""
+    (``tune_point``: add ``tune``'s point at the default's std, see :func:`front`)."""
     t0 = time.time()
     if problem is None:
         problem = Problem(df, interval_s=interval_s, numerics=numerics or Numerics(),

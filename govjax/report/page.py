@@ -126,14 +126,14 @@ def _tuner_section(rec, c_args, fig_path, figs, charts) -> tuple:
     elif not recommend:
         front, note = None, "the tuner was left out (--no-tune) and no front file was given"
     else:
-        front, problem = tuned.front_of(basis, quick, plant, progress)
+        problem = tuned.problem_of(basis, quick, plant, progress)
         note = f"traced by the tuner on {basis.text}"
     best = tuned.recommend(basis, problem, quick, plant, progress) if recommend else None
+    if problem is not None:
+        front = tuned.front_of(basis, quick, problem, best)
     wear = {"default": tuned.wear_of(basis, plant.settings._asdict(), plant)}
     if best and "settings" in best:
         wear["recommended"] = tuned.wear_of(basis, best["settings"], plant)
-    if any(w is None for w in wear.values()):
-        wear = None
     if front:
         front["points"] = sorted(front["points"], key=lambda p: p["distance_pu"])
         for i, p in enumerate(front["points"]):

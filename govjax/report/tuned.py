@@ -100,17 +100,23 @@ def load_front(path: str) -> Optional[dict]:
     return got if got["points"] else None
 
 
-def front_of(basis: Basis, quick: bool, plant: Plant, progress: bool = False) -> tuple:
-    """(the Pareto front of ``basis``: the result of ``govjax.analysis.pareto.pareto``, the
-    tuning problem it was traced on, to be reused by :func:`recommend`)."""
-    n_points, iterations, proxy = 12, 30, Proxy()
-    if quick:
-        n_points, iterations = 3, 6
-        proxy = Proxy(days=None, window_s=QUICK_WINDOW_S)
-    problem = Problem(basis.df, interval_s=basis.interval_s, numerics=basis.numerics,
-                      proxy=proxy, progress=progress, **simulation_kwargs(plant))
-    return pareto_front(basis.df, n_points=n_points, iterations=iterations, problem=problem), \
-        problem
+def problem_of(basis: Basis, quick: bool, plant: Plant, progress: bool = False) -> Problem:
+    """The tuning problem of ``basis`` that the front and the recommendation share (its exact
+    runs are cached, so a setting both simulate is simulated once)."""
+    proxy = Proxy(days=None, window_s=QUICK_WINDOW_S) if quick else Proxy()
+    return Problem(basis.df, interval_s=basis.interval_s, numerics=basis.numerics,
+                   proxy=proxy, progress=progress, **simulation_kwargs(plant))
+
+
+def front_of(basis: Basis, quick: bool, problem: Problem, recommended: Optional[dict] = None
+             ) -> dict:
+    """The Pareto front of ``basis`` on ``problem`` (the result of
+    ``govjax.analysis.pareto.pareto``); ``recommended``: :func:`recommend`'s result, used as
+    the front's point at the default's std instead of running the tuner a second time."""
+    n_points, iterations = (3, 6) if quick else (12, 30)
+    tp = recommended if recommended and "settings" in recommended else True
+    return pareto_front(basis.df, n_points=n_points, iterations=iterations, problem=problem,
+                        tune_point=tp)
 
 
 def add_fcr_verdicts(front: dict, plant: Plant) -> None:
@@ -138,16 +144,11 @@ def recommend(basis: Basis, problem: Optional[Problem], quick: bool, plant: Plan
     return res
 
 
-def wear_of(basis: Basis, settings: dict, plant: Plant) -> Optional[dict]:
+def wear_of(basis: Basis, settings: dict, plant: Plant) -> dict:
     """The rainflow wear block of one setting on ``basis`` (``simulate(..., wear=True)``:
-    ``gvo`` and ``power`` with cycles, damage sums, range histogram), or None where the
-    installed simulator does not count wear."""
+    ``gvo`` and ``power`` with cycles, damage sums, range histogram)."""
     p = GovernorParams(**{k: float(v) for k, v in settings.items()})
-    try:
-        r = simulator.simulate(basis.df, p, interval_s=basis.interval_s, numerics=basis.numerics,
-                               wear=True, **simulation_kwargs(plant))
-    except TypeError:
-        return None
-    w = getattr(r, "wear", None)
-    return None if w is None else dict(w)
+    r = simulator.simulate(basis.df, p, interval_s=basis.interval_s, numerics=basis.numerics,
+                           wear=True, **simulation_kwargs(plant))
+    return dict(r.wear)
 
