@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .tune import MAX_HOURS, STEPS_PER_S, add_tuner_options, problem_from_args
+from .tune import MAX_HOURS, STEPS_PER_S, add_tuner_options, problem_from_args, tuning_cost
 
 
 def register(subparsers, common=None):
@@ -51,16 +51,9 @@ PAPER_POINTS = 16
 
 
 def cost_estimate(args, n_samples: int, interval_s: float) -> dict:
-    """The front's cost before running it: exact simulations of the whole record (each point,
-    the paper's settings) and the proxy's steps (every point, every iteration, value and
-    gradient ~3 passes), in integration steps, and the time at ``STEPS_PER_S``."""
-    record_s = max(n_samples - 1, 1) * interval_s
-    exact = (args.points + PAPER_POINTS) * record_s / args.dt
-    days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
-    proxy_s = record_s if days is None else min(record_s, days * 86400.0)
-    proxy = 3.0 * args.points * args.iterations * proxy_s / args.proxy_dt
-    return dict(exact_simulations=args.points + PAPER_POINTS, steps=exact + proxy,
-                hours=(exact + proxy) / STEPS_PER_S / 3600.0)
+    """The front's cost before running it: a proxy member per point and an exact simulation of
+    each point and of the paper's settings (:func:`.tune.tuning_cost`)."""
+    return tuning_cost(args, n_samples, interval_s, args.points, args.points + PAPER_POINTS)
 
 
 def check_cost(args, rec) -> dict:

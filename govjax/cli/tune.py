@@ -57,14 +57,24 @@ EXACT_RUNS = 4
 """Exact simulations of the whole record besides the optimisation (start, tuned, hold-out)."""
 
 
-def check_tune_cost(args, n_samples: int, interval_s: float) -> None:
-    """Refuse a tuning that would run for hours: the proxy's steps (every iteration, value and
-    gradient ~3 passes) and the exact re-evaluations, at ``STEPS_PER_S``."""
+def tuning_cost(args, n_samples: int, interval_s: float, members: int, exact_runs: int) -> dict:
+    """The cost of a tuning before running it (``tune``: one member; ``pareto``: a member per
+    front point): the proxy's steps (every member, every iteration, value and gradient ~3
+    passes) and ``exact_runs`` exact simulations of the whole record, in integration steps, and
+    the time at ``STEPS_PER_S``."""
     record_s = max(n_samples - 1, 1) * interval_s
     days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
     proxy_s = record_s if days is None else min(record_s, days * 86400.0)
-    steps = 3.0 * args.iterations * proxy_s / args.proxy_dt + EXACT_RUNS * record_s / args.dt
-    hours = steps / STEPS_PER_S / 3600.0
+    steps = (3.0 * members * args.iterations * proxy_s / args.proxy_dt
+             + exact_runs * record_s / args.dt)
+    return dict(exact_simulations=exact_runs, steps=steps,
+                hours=steps / STEPS_PER_S / 3600.0)
+
+
+def check_tune_cost(args, n_samples: int, interval_s: float) -> None:
+    """Refuse a tuning that would run for hours (:func:`tuning_cost`)."""
+    est = tuning_cost(args, n_samples, interval_s, 1, EXACT_RUNS)
+    steps, hours = est["steps"], est["hours"]
     if hours > MAX_HOURS:
         raise cli.CLIError(f"--iterations {args.iterations}: the tuning would take about "
                            f"{hours:.3g} h ({steps:.3g} integration steps at ~{STEPS_PER_S:.0e} "
