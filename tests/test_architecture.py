@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1] / "govjax"
 # lower number = lower layer; a module may import from its own layer or any lower one, except
 # that model and data (both at the bottom) know nothing of each other
 LAYERS = {"model": 1, "data": 1, "sim": 2, "paper": 3, "analysis": 4, "report": 5, "cli": 6}
-BASE = {"govjax._json", "govjax._xla"}
+BASE = {"govjax._json", "govjax._xla", "govjax.defaults"}
 MAX_MODULE_LINES = 700
 MAX_FUNCTION_LINES = 100
 

@@ -42,16 +42,16 @@ import numpy as np
 import pandas as pd
 
 from .._json import jsonable
+from ..defaults import (ACTUATOR_NAMES, FIT_BOUNDS, FIT_ITERATIONS, FIT_NAMES, FIT_SETTLE_S,
+                        FIT_STARTS, OUTPUT_STEP_S, SETTING_NAMES)
 from ..data.gvo import GVORecord
 from ..data.records import DataError, FrequencyRecord, input_for_scan
 from ..data.segments import segments_of
 
-ACTUATOR = ("ty", "by", "td")
-SETTINGS = ("kp", "ki", "bp", "tf", "dead_zone", "floating_dead_zone")
-FIT_NAMES = ACTUATOR + SETTINGS
-BOUNDS = dict(ty=(0.02, 2.0), by=(0.0, 0.005), td=(0.0, 0.5), kp=(0.0, 10.0),
-              ki=(0.01, 5.0), bp=(0.005, 0.2), tf=(0.0, 10.0), dead_zone=(0.0, 0.001),
-              floating_dead_zone=(0.0, 0.002))
+
+ACTUATOR = ACTUATOR_NAMES
+SETTINGS = SETTING_NAMES
+BOUNDS = FIT_BOUNDS
 """Search box of each constant (servo lag [s], backlash total width [pu], delay [s], Kp [pu/pu],
 Ki [1/s], bp [pu/pu], Tf [s], dead-zone half width [pu], floating dead zone total width [pu])."""
 UNITS = dict(ty="s", by="pu", td="s", kp="pu/pu", ki="1/s", bp="pu/pu", tf="s",
@@ -67,9 +67,9 @@ CORRELATED = 0.9
 class FitOptions(NamedTuple):
     """How the fit searches (defaults sized for two hours of data in about a minute)."""
 
-    starts: int = 3
+    starts: int = FIT_STARTS
     """Number of starts: the starting constants, then points spread inside the box."""
-    iterations: int = 40
+    iterations: int = FIT_ITERATIONS
     """Adam steps per start."""
     learning_rate: float = 0.04
     """Adam step in box coordinates (0..1 across each constant's bounds)."""
@@ -162,7 +162,7 @@ def _segments_of_jumps(y, keep, step_s, jump_pu, guard_s):
     return seg, w, jumps
 
 
-def align(gvo: GVORecord, freq, *, output_step: float = 0.2, settle_s: float = 300.0,
+def align(gvo: GVORecord, freq, *, output_step: float = OUTPUT_STEP_S, settle_s: float = FIT_SETTLE_S,
           interp: str = "auto", jump_pu: float = 0.005, jump_guard_s: float = 10.0,
           min_fit_s: float = MIN_FIT_S) -> CalibrationData:
     """The frequency and the GVO on the simulation's clock (see the module docstring).

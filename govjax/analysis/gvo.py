@@ -26,9 +26,8 @@ import pandas as pd
 from ..data.gvo import GVORecord
 from ..data.records import DataError, FrequencyRecord, input_for_scan
 from ..sim.indicators import STOP_TOL
+from ..defaults import PAPER_THRESHOLD_PU as PAPER_THRESHOLD
 
-PAPER_THRESHOLD = 1e-4
-"""The threshold the paper uses for measured GVO [pu] (docs/model.md)."""
 DEFAULT_THRESHOLDS = tuple([0.0] + list(np.round(np.geomspace(1e-6, 1e-2, 25), 12)))
 
 

@@ -50,6 +50,7 @@ from .tuning.problem import Problem
 from .tuning.proxy import Proxy
 from .tuning.space import Space, parse_params
 from .tuning.tuner import InfeasibleError, describe, tune
+from ..defaults import PARETO_ITERATIONS, PARETO_POINTS
 
 HV_MARGIN = 0.05
 """The hypervolume's reference point lies this fraction of the front's range beyond its worst
@@ -356,7 +357,7 @@ def _exact_points(problem: Problem, theta, eps2, snapped, extra=()) -> tuple:
     return kept, dropped
 
 
-def front(problem: Problem, n_points: int = 12, *, iterations: int = 30,
+def front(problem: Problem, n_points: int = PARETO_POINTS, *, iterations: int = PARETO_ITERATIONS,
           std_max_rel: Optional[float] = None, paper_points: Optional[list] = None,
           start: GovernorParams = GovernorParams(), snap_to_paper: bool = True,
           tune_point=True) -> dict:
@@ -542,7 +543,7 @@ def _run_baselines(problem: Problem, names: Sequence[str], budget: int, seed: in
 
 
 def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] = None,
-           n_points: int = 12, iterations: int = 30, numerics=None, proxy: Proxy = Proxy(),
+           n_points: int = PARETO_POINTS, iterations: int = PARETO_ITERATIONS, numerics=None, proxy: Proxy = Proxy(),
            constraints: Constraints = Constraints(), baselines: Sequence[str] = (),
            std_max_rel: Optional[float] = None, seed: int = 0, progress: bool = False,
            problem: Optional[Problem] = None, start: GovernorParams = GovernorParams(),

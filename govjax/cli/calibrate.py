@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from .choices import FIT_BOUNDS as BOUNDS, FIT_ITERATIONS, FIT_NAMES, FIT_STARTS
+from .. import defaults as D
 from .gvo import read_gvo_file
 from .options import CLIError, add_force_option, check_outputs
 from .options import (add_data_options, add_gvo_options, add_numerics_options, add_plant_options,
@@ -107,7 +107,7 @@ def run(args):
 
 
 def register(sub, common) -> None:
-    bounds = ", ".join(f"{k} {lo:g}-{hi:g}" for k, (lo, hi) in BOUNDS.items())
+    bounds = ", ".join(f"{k} {lo:g}-{hi:g}" for k, (lo, hi) in D.FIT_BOUNDS.items())
     p = sub.add_parser("calibrate", help="fit the unit's servo lag, backlash and delay (and "
                                          "settings) to its measured GVO by gradient; write "
                                          "the calibrated plant file")
@@ -116,19 +116,19 @@ def register(sub, common) -> None:
     add_gvo_options(p)
     c = p.add_argument_group("calibration")
     c.add_argument("--fit", default="ty,by,td", metavar="NAMES",
-                   help=f"constants to fit, comma-separated, of {','.join(FIT_NAMES)} (default "
+                   help=f"constants to fit, comma-separated, of {','.join(D.FIT_NAMES)} (default "
                         f"ty,by,td), starting from the plant's (--plant, --ty/--by/--td, the "
                         f"settings flags); search bounds: {bounds}")
-    c.add_argument("--settle", type=float, default=300.0, metavar="S",
+    c.add_argument("--settle", type=float, default=D.FIT_SETTLE_S, metavar="S",
                    help="settling time left out of the residual: the simulation starts S s "
-                        "before the GVO when the frequency covers it (default 300)")
-    c.add_argument("--jump", type=float, default=0.005, metavar="PU",
+                        f"before the GVO when the frequency covers it (default {D.FIT_SETTLE_S:g})")
+    c.add_argument("--jump", type=float, default=D.FIT_JUMP_PU, metavar="PU",
                    help="a GVO step larger than this in one output step is a setpoint change: "
-                        "a new offset from there (default 0.005 pu)")
-    c.add_argument("--starts", type=int, default=FIT_STARTS,
-                   help=f"starts of the gradient search (default {FIT_STARTS})")
-    c.add_argument("--iterations", type=int, default=FIT_ITERATIONS,
-                   help=f"Adam steps per start (default {FIT_ITERATIONS})")
+                        f"a new offset from there (default {D.FIT_JUMP_PU:g} pu)")
+    c.add_argument("--starts", type=int, default=D.FIT_STARTS,
+                   help=f"starts of the gradient search (default {D.FIT_STARTS})")
+    c.add_argument("--iterations", type=int, default=D.FIT_ITERATIONS,
+                   help=f"Adam steps per start (default {D.FIT_ITERATIONS})")
     c.add_argument("--out", metavar="FILE.toml", help="write the calibrated plant file here")
     c.add_argument("--plot", metavar="FILE.png",
                    help="write measured vs fitted GVO and the residual here")

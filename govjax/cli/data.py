@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .. import defaults as D
 from .options import add_reader_options, emit, read_options
 
 
@@ -30,11 +31,11 @@ def register(sub, common) -> None:
                    help="file, folder, .zip/.7z archive, glob pattern, or several files")
     g = q.add_argument_group("reading")
     g.add_argument("--column", help="frequency column (wide files: one column per site)")
-    g.add_argument("--unit", choices=["auto", "hz", "hz-deviation", "mhz-deviation"],
+    g.add_argument("--unit", choices=("auto",) + D.FREQUENCY_UNITS,
                    default="auto", help="unit of the values (default: detected and reported)")
     g.add_argument("--start", help="start of the period (timestamp, or seconds from the start)")
     g.add_argument("--end", help="end of the period")
-    g.add_argument("--max-gap", type=float, default=300.0, metavar="S",
+    g.add_argument("--max-gap", type=float, default=D.MAX_GAP_S, metavar="S",
                    help="interpolate gaps up to S seconds; longer ones split the record")
     g.add_argument("--allow-long-gaps", action="store_true",
                    help="interpolate longer gaps too (reported)")

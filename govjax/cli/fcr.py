@@ -10,8 +10,7 @@ import argparse
 import json
 
 from .._json import jsonable
-from .choices import (BACKLASH_PU, FCR_LOG_TESTS, FCR_PRODUCTS, RAMP_READINGS, REQ4_INTEGRANDS,
-                      T_FME_S)
+from .. import defaults as D
 from .options import (add_force_option, add_plant_options, add_settings_options, check_outputs,
                       plant_from, settings_from)
 
@@ -19,27 +18,30 @@ from .options import (add_force_option, add_plant_options, add_settings_options,
 def add_arguments(p: argparse.ArgumentParser, with_json: bool = True) -> None:
     add_settings_options(p)
     g = p.add_argument_group("mechanics")
-    g.add_argument("--by", type=float, help=f"backlash total width By [pu] (the plant's; {BACKLASH_PU})")
+    g.add_argument("--by", type=float, help="backlash total width By [pu] (the plant's; "
+                   f"{D.TABLE1_ACTUATOR['by']:g})")
     p.add_argument("--tw", type=float, metavar="S",
-                   help="turbine water time constant Tw [s] (the plant's; 1.5; 0 = ideal turbine)")
+                   help="turbine water time constant Tw [s] (the plant's; "
+                        f"{D.TABLE2_GRID['tw']:g}; 0 = ideal turbine)")
     add_plant_options(p, has_by_tw=True)
-    p.add_argument("--product", choices=FCR_PRODUCTS, default="fcr-n")
-    p.add_argument("--dt", type=float, default=0.01, help="integration step of the tests [s] (0.01)")
+    p.add_argument("--product", choices=D.FCR_PRODUCTS, default="fcr-n")
+    p.add_argument("--dt", type=float, default=D.DT_S,
+                   help=f"integration step of the tests [s] ({D.DT_S:g})")
     p.add_argument("--plot", metavar="OUT.png", help="write the Nyquist / performance / test plot")
     p.add_argument("--paper-tables", action="store_true",
                    help="instead of one setting: the paper's Table 3 settings and Table 4 filters")
     g = p.add_argument_group("test conditions and readings of the requirements")
-    g.add_argument("--t-fme", type=float, default=T_FME_S, metavar="S",
+    g.add_argument("--t-fme", type=float, default=D.T_FME_S, metavar="S",
                    help="frequency-measurement lag T_FME of F_FME = 1/(1 + s T_FME), applied to "
-                        "Req. 8 and 9 [s] (1.0, the default for an internally injected test "
+                        "Req. 8 and 9 [s] (" + f"{D.T_FME_S:g}" + ", the default for an internally injected test "
                         "signal; 0 switches it off)")
     g.add_argument("--mode-shifting", action="store_true",
                    help="FCR-D: the unit shifts modes, so Req. 8/9 also cover the 90, 150 and "
                         "300 s sine tests (run in the high-stability mode)")
-    g.add_argument("--ramp-times", choices=RAMP_READINGS, default="rate",
+    g.add_argument("--ramp-times", choices=D.RAMP_READINGS, default=D.RAMP_READINGS[0],
                    help="FCR-D ramps: 'rate' generates each ramp from its rate and target "
                         "(default), 'printed' keeps the printed end times")
-    g.add_argument("--req4-integrand", choices=REQ4_INTEGRANDS, default="signed",
+    g.add_argument("--req4-integrand", choices=D.REQ4_INTEGRANDS, default=D.REQ4_INTEGRANDS[0],
                    help="Req. 4: integrate the signed difference dP - ref (the formula, default) "
                         "or only its positive part (the prose)")
     g.add_argument("--rated-mw", type=float, default=None, metavar="MW",
@@ -49,7 +51,7 @@ def add_arguments(p: argparse.ArgumentParser, with_json: bool = True) -> None:
     g.add_argument("logs", nargs="*", metavar="evaluate LOG",
                    help="'evaluate' and the CSV logs of a unit's tests (time_s, frequency_hz, "
                         "power_mw or power_pu), evaluated instead of simulated tests")
-    g.add_argument("--test", choices=FCR_LOG_TESTS, default=None,
+    g.add_argument("--test", choices=D.FCR_LOG_TESTS, default=None,
                    help="which test the logs hold (with evaluate): sine (several files or one), "
                         "steps (FCR-N) or ramps (FCR-D)")
     g.add_argument("--write-logs", metavar="DIR",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Optional
 
-from .choices import PAPER_THRESHOLD
+from .. import defaults as D
 from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
                       load_record, numerics_from, settings_from)
 from .options import (GVO_FLAGS, CLIError, add_force_option, add_gvo_options, add_plant_options,
@@ -43,7 +43,7 @@ def run(args):
             + f"{res['samples']} samples every {res['sampling_s']:g} s "
             f"({res['duration_s'] / 3600:.2f} h, {res['segments']} segment(s)); opening "
             f"{res['mean_opening_pu'] * 100:.2f} % +- {res['std_opening_pu'] * 100:.3f} %\n"
-            f"at threshold {PAPER_THRESHOLD:g} pu: {res['at_paper_threshold']['amount']} "
+            f"at threshold {D.PAPER_THRESHOLD_PU:g} pu: {res['at_paper_threshold']['amount']} "
             f"movements, {res['at_paper_threshold']['distance_pu']:.4f} strokes (counted at "
             f"{res['sampling_s']:g} s)\n"
             + "\n".join(f"  threshold {t:9.3g} pu: {a:8d} movements, {d:10.4f} strokes"
@@ -55,7 +55,7 @@ def run(args):
         nu = numerics_from(args, "linear")
         plant = plant_from(args)
         c = compare(g, freq, settings_from(args, plant), numerics=nu, interp=args.input_interp,
-                    threshold=args.threshold if args.threshold > 0 else PAPER_THRESHOLD,
+                    threshold=args.threshold if args.threshold > 0 else D.PAPER_THRESHOLD_PU,
                     plant=plant)
         if args.compare_plot:
             files.append(plot_compare(c, args.compare_plot, title=freq.source))

@@ -11,7 +11,8 @@ import sys
 from typing import Optional
 
 from .._json import jsonable
-from .choices import DUPLICATE_RULES, FORMATS, GVO_UNITS, ORDER_RULES, SPIKE_BAND_HZ
+from .. import defaults as D
+from ..defaults import DUPLICATE_RULES, FORMATS, GVO_UNITS, ORDER_RULES, SPIKE_BAND_HZ
 
 
 class CLIError(Exception):
@@ -38,29 +39,31 @@ def add_data_options(p: argparse.ArgumentParser) -> None:
                         "default: the embedded synthetic Nordic month")
     g.add_argument("--column", help="frequency column to use (wide files: one column per site; "
                                     "default: detected)")
-    g.add_argument("--unit", choices=["auto", "hz", "hz-deviation", "mhz-deviation"],
+    g.add_argument("--unit", choices=("auto",) + D.FREQUENCY_UNITS,
                    default="auto", help="unit of the frequency column (default: detected and reported)")
     g.add_argument("--start", help="start of the period to use (timestamp, or seconds from the start)")
     g.add_argument("--end", help="end of the period to use (timestamp, or seconds from the start)")
-    g.add_argument("--max-gap", type=float, default=300.0, metavar="S",
+    g.add_argument("--max-gap", type=float, default=D.MAX_GAP_S, metavar="S",
                    help="interpolate gaps up to S seconds; longer ones split the record into "
-                        "segments simulated separately and summed (default 300)")
+                        f"segments simulated separately and summed (default {D.MAX_GAP_S:g})")
     g.add_argument("--allow-long-gaps", action="store_true",
                    help="interpolate longer gaps too instead of splitting (reported)")
-    g.add_argument("--min-segment", type=float, default=60.0, metavar="S",
-                   help="segments shorter than S seconds are not simulated (listed; default 60)")
+    g.add_argument("--min-segment", type=float, default=D.MIN_SEGMENT_S, metavar="S",
+                   help="segments shorter than S seconds are not simulated (listed; default "
+                        f"{D.MIN_SEGMENT_S:g})")
     add_reader_options(g)
-    g.add_argument("--days", type=float, default=31.0,
-                   help="length of the synthetic record when no --data is given (default 31)")
+    g.add_argument("--days", type=float, default=D.SYNTHETIC_DAYS,
+                   help="length of the synthetic record when no --data is given (default "
+                        f"{D.SYNTHETIC_DAYS:g})")
     g.add_argument("--seed", type=int, default=None, help="seed of the synthetic record")
 
 
 def add_settings_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("governor settings (default: the plant's in service; without "
                              "--plant, Table 1)")
-    g.add_argument("--kp", type=float, help="proportional gain Kp [pu/pu] (Table 1: 1.0)")
-    g.add_argument("--ki", type=float, help="integral gain Ki [1/s] (Table 1: 5/12)")
-    g.add_argument("--bp", type=float, help="permanent droop bp [pu/pu] (Table 1: 0.04)")
+    g.add_argument("--kp", type=float, help=f"proportional gain Kp [pu/pu] (Table 1: {D.TABLE1_SETTINGS['kp']:g})")
+    g.add_argument("--ki", type=float, help=f"integral gain Ki [1/s] (Table 1: 5/12 = {D.TABLE1_SETTINGS['ki']:.4g})")
+    g.add_argument("--bp", type=float, help=f"permanent droop bp [pu/pu] (Table 1: {D.TABLE1_SETTINGS['bp']:g})")
     g.add_argument("--tf", type=float,
                    help="linear filter time constant Tf [s] (0 = off; Table 1: 0)")
     g.add_argument("--dead-zone", type=float,
@@ -77,17 +80,19 @@ def add_plant_options(p: argparse.ArgumentParser, *, has_by_tw: bool = False) ->
     g.add_argument("--plant", metavar="FILE",
                    help="plant file (TOML): the unit's settings in service and its actuator, "
                         "turbine and grid constants (e.g. data/plants/paper.toml)")
-    g.add_argument("--ty", type=float, metavar="S", help="servo-motor lag Ty [s] (0.25)")
+    g.add_argument("--ty", type=float, metavar="S", help=f"servo-motor lag Ty [s] ({D.TABLE1_ACTUATOR['ty']:g})")
     if not has_by_tw:
         g.add_argument("--by", type=float, metavar="PU",
-                       help="backlash total width By [pu of stroke] (0.00029)")
-    g.add_argument("--td", type=float, metavar="S", help="pure delay Td [s] (0.097)")
+                       help="backlash total width By [pu of stroke] "
+                            f"({D.TABLE1_ACTUATOR['by']:g})")
+    g.add_argument("--td", type=float, metavar="S", help=f"pure delay Td [s] ({D.TABLE1_ACTUATOR['td']:g})")
     if not has_by_tw:
-        g.add_argument("--tw", type=float, metavar="S", help="water time constant Tw [s] (1.5)")
+        g.add_argument("--tw", type=float, metavar="S", help="water time constant Tw [s] "
+                       f"({D.TABLE2_GRID['tw']:g})")
     g.add_argument("--turbine-k", type=float, metavar="PU",
-                   help="plant gain K of the lumped system [pu] (0.4)")
-    g.add_argument("--grid-m", type=float, metavar="S", help="system inertia M [s] (13)")
-    g.add_argument("--grid-d", type=float, metavar="PU", help="load damping D [pu] (0.5)")
+                   help=f"plant gain K of the lumped system [pu] ({D.TABLE2_GRID['k']:g})")
+    g.add_argument("--grid-m", type=float, metavar="S", help=f"system inertia M [s] ({D.TABLE2_GRID['m']:g})")
+    g.add_argument("--grid-d", type=float, metavar="PU", help=f"load damping D [pu] ({D.TABLE2_GRID['d']:g})")
 
 
 def plant_from(args):
@@ -122,14 +127,14 @@ def settings_from(args, plant=None):
 
 def add_numerics_options(p: argparse.ArgumentParser, *, threshold: float = 0.0) -> None:
     g = p.add_argument_group("numerics")
-    g.add_argument("--dt", type=float, default=0.01, metavar="S", help="integration step (0.01 s)")
-    g.add_argument("--input-interp", choices=["auto", "hold", "linear", "change-point"],
-                   default="auto",
+    g.add_argument("--dt", type=float, default=D.DT_S, metavar="S",
+                   help=f"integration step ({D.DT_S:g} s)")
+    g.add_argument("--input-interp", choices=D.INPUT_INTERPS, default=D.INPUT_INTERP,
                    help="input between samples: hold, linear, or linear between change points "
                         "(for data that hold each value ~10 s); auto picks change-point for such "
                         "data, else linear (default auto)")
-    g.add_argument("--output-step", type=float, default=0.2, metavar="S",
-                   help="GVO sampling step for the movement indicators (0.2 s)")
+    g.add_argument("--output-step", type=float, default=D.OUTPUT_STEP_S, metavar="S",
+                   help=f"GVO sampling step for the movement indicators ({D.OUTPUT_STEP_S:g} s)")
     g.add_argument("--threshold", type=float, default=threshold, metavar="PU",
                    help=f"movements shorter than this are noise ({threshold:g} pu)")
 
@@ -398,8 +403,9 @@ def add_gvo_options(p: argparse.ArgumentParser):
     g.add_argument("--gvo-unit", choices=list(GVO_UNITS), default="auto",
                    help="pu (0..1 of stroke) or percent (default: detected, reported)")
     g.add_argument("--stroke", type=float, help="full stroke in the file's unit (e.g. mm)")
-    g.add_argument("--gvo-max-gap", type=float, default=10.0, metavar="S",
-                   help="interpolate GVO gaps up to S s; longer ones split it (default 10)")
+    g.add_argument("--gvo-max-gap", type=float, default=D.GVO_MAX_GAP_S, metavar="S",
+                   help="interpolate GVO gaps up to S s; longer ones split it (default "
+                        f"{D.GVO_MAX_GAP_S:g})")
     g.add_argument("--gvo-start", help="start of the GVO period (timestamp or seconds)")
     g.add_argument("--gvo-end", help="end of the GVO period")
     return g

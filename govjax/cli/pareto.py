@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
+from .. import defaults as D
 from .tune import MAX_HOURS, STEPS_PER_S, add_tuner_options, problem_from_args, tuning_cost
 
 
@@ -23,8 +24,9 @@ def register(subparsers, common=None):
     cli.add_numerics_options(p)
     cli.add_plant_options(p)
     add_tuner_options(p)
-    p.set_defaults(iterations=30)
-    p.add_argument("--points", type=int, default=12, metavar="N", help="front points (12)")
+    p.set_defaults(iterations=D.PARETO_ITERATIONS)
+    p.add_argument("--points", type=int, default=D.PARETO_POINTS, metavar="N",
+                   help=f"front points ({D.PARETO_POINTS})")
     p.add_argument("--std-max-pct", type=float, metavar="PCT",
                    help="top of the front's std range, %% of the default's (default: 120 or the "
                         "largest paper setting's std inside the bounds, +1)")

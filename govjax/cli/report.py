@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import shlex
 
+from .. import defaults as D
 from .stability import check_linear, check_tables
 from .options import CLIError
 from .options import (add_data_options, add_force_option, add_plant_options, check_outputs, emit,
@@ -64,8 +65,8 @@ def register(sub, common) -> None:
     p.add_argument("--no-tune", action="store_true",
                    help="leave the tuner out: no recommended setting, and a front only from "
                         "--pareto (a report in seconds instead of minutes)")
-    p.add_argument("--input-interp", choices=["auto", "hold", "linear", "change-point"],
-                   default="auto", help="input between samples (default auto)")
+    p.add_argument("--input-interp", choices=D.INPUT_INTERPS, default=D.INPUT_INTERP,
+                   help=f"input between samples (default {D.INPUT_INTERP})")
     add_data_options(p), common(p)
     add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run, report_parser=p)

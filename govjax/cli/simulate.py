@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .. import defaults as D
 from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
                       is_segmented, load_record, numerics_from, numerics_info, prepared_input,
                       settings_from)
@@ -20,16 +21,16 @@ def register(sub, common) -> None:
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
     add_plant_options(p)
     g = p.add_argument_group("smooth mode and sensitivities")
-    g.add_argument("--mode", choices=["exact", "smooth"], default="exact",
+    g.add_argument("--mode", choices=D.MODES, default=D.MODES[0],
                    help="exact (non-smooth, reproduces the paper) or smooth (differentiable)")
-    g.add_argument("--temperature", type=float, default=1e-6, metavar="PU",
-                   help="corner width of the smooth relaxations (1e-6 pu)")
+    g.add_argument("--temperature", type=float, default=D.TEMPERATURE_PU, metavar="PU",
+                   help=f"corner width of the smooth relaxations ({D.TEMPERATURE_PU:g} pu)")
     g.add_argument("--grad", action="store_true",
                    help="add d(distance, freq std, movements)/d(kp, ki, tf, dead_zone, "
                         "floating_dead_zone) of the smooth objectives (needs --mode smooth)")
-    g.add_argument("--grad-method", choices=["forward", "reverse"], default="forward",
+    g.add_argument("--grad-method", choices=D.GRAD_METHODS, default=D.GRAD_METHODS[0],
                    help="forward mode (memory flat in the horizon; default) or checkpointed reverse")
-    g.add_argument("--wrt", default="kp,ki,tf,dead_zone,floating_dead_zone", metavar="NAMES",
+    g.add_argument("--wrt", default=",".join(D.GRAD_WRT), metavar="NAMES",
                    help="with --grad: what to differentiate with respect to, comma-separated: "
                         "settings (kp, ki, bp, tf, dead_zone, floating_dead_zone) and the "
                         "plant's constants (ty, by, td servo lag, backlash, delay; tw, k "
@@ -38,13 +39,17 @@ def register(sub, common) -> None:
     p.set_defaults(func=run)
 
 
+_EXPONENTS = ",".join(f"{m:g}" for m in D.WEAR_EXPONENTS)
+
+
 def add_wear_options(p) -> None:
     g = p.add_argument_group("fatigue (rainflow)")
     g.add_argument("--wear", action="store_true",
                    help="add rainflow cycle counts and damage sums of the GVO and of the unit's "
                         "power (reversals smaller than --threshold are ignored)")
-    g.add_argument("--wear-exponents", default="1,3,5", metavar="M,...",
-                   help="S-N exponents m of the damage sums sum n_i r_i^m (default 1,3,5; "
+    g.add_argument("--wear-exponents", default=_EXPONENTS, metavar="M,...",
+                   help="S-N exponents m of the damage sums sum n_i r_i^m (default "
+                        f"{_EXPONENTS}; "
                         "m = 1 gives half the travel)")
 
 

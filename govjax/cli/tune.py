@@ -6,38 +6,40 @@ import argparse
 import math
 
 from . import options as cli
-from .choices import DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE
+from .. import defaults as D
 from .stability import check_linear
 
 
 def add_tuner_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("tuning")
-    g.add_argument("--params", default=",".join(DEFAULT_PARAMS),
-                   help="parameters to tune, comma-separated, from " + ",".join(TUNABLE)
-                        + f" (default {','.join(DEFAULT_PARAMS)}; bp only when asked)")
+    g.add_argument("--params", default=",".join(D.DEFAULT_PARAMS),
+                   help="parameters to tune, comma-separated, from " + ",".join(D.TUNABLE)
+                        + f" (default {','.join(D.DEFAULT_PARAMS)}; bp only when asked)")
     g.add_argument("--bounds", metavar="NAME=LO:HI,...",
                    help="override parameter bounds, e.g. kp=0:5,ki=0.1:2 (defaults: "
-                        + ", ".join(f"{k} {v[0]:g}:{v[1]:g}" for k, v in DEFAULT_BOUNDS.items())
+                        + ", ".join(f"{k} {v[0]:g}:{v[1]:g}" for k, v in D.DEFAULT_BOUNDS.items())
                         + ")")
     g.add_argument("--max-response-time", type=float, metavar="S",
                    help="bound on the response time T_r of eq. (17) [s] (default: none)")
-    g.add_argument("--fcr", choices=["fcr-n", "fcr-d-up", "fcr-d-down"],
+    g.add_argument("--fcr", choices=D.FCR_PRODUCTS,
                    help="keep only settings that pass this FCR product (linear Req. 8/9 in the "
                         "optimisation, confirmed by the simulated tests)")
     g.add_argument("--amount-weight", type=float, default=0.0, metavar="W",
                    help="wear objective = distance/default + W * movements/default (default 0)")
-    g.add_argument("--iterations", type=_iterations, default=40,
-                   help="optimiser iterations (tune 40; pareto 30, in two phases)")
-    g.add_argument("--proxy-dt", type=float, default=0.05, metavar="S",
-                   help="integration step of the smooth proxy the optimiser uses (0.05 s)")
-    g.add_argument("--proxy-days", default="3", metavar="D",
+    g.add_argument("--iterations", type=_iterations, default=D.TUNE_ITERATIONS,
+                   help=f"optimiser iterations (tune {D.TUNE_ITERATIONS}; pareto "
+                        f"{D.PARETO_ITERATIONS}, in two phases)")
+    g.add_argument("--proxy-dt", type=float, default=D.PROXY_DT_S, metavar="S",
+                   help=f"integration step of the smooth proxy the optimiser uses "
+                        f"({D.PROXY_DT_S:g} s)")
+    g.add_argument("--proxy-days", default=f"{D.PROXY_DAYS:g}", metavar="D",
                    help="days of data in the proxy, in 6 h windows spread over the record "
-                        "('all' for everything; default 3)")
+                        f"('all' for everything; default {D.PROXY_DAYS:g})")
     add_wear_objective_options(g)
 
 
 def add_wear_objective_options(g) -> None:
-    g.add_argument("--objective", default="distance", metavar="distance|amount|damage:M",
+    g.add_argument("--objective", default=D.OBJECTIVES[0], metavar="distance|amount|damage:M",
                    help="the wear minimised: GV movement distance (default), the number of "
                         "movements, or the rainflow damage sum of the GVO with S-N exponent M "
                         "(e.g. damage:3; the optimiser follows a smooth proxy, results are "

@@ -22,8 +22,8 @@ from .._json import jsonable
 from .readers import header_names, read_series
 from .records import DataError
 from .units import Quantity
+from ..defaults import GVO_UNITS
 
-GVO_UNITS = ("auto", "pu", "percent")
 GVO_BAND_PU = (-0.05, 1.05)
 """Plausible band of an absolute opening [pu of stroke]; outside, a sample is a spike."""
 GVO_NAMES = ("gvo", "guide_vane", "guidevane", "opening", "gv", "servo", "stroke", "wicket",

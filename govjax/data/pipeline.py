@@ -38,16 +38,14 @@ from .records import DataError, as_seconds, parse_bound, pooled_resolution_s, \
 from .layouts import EPOCH_WORDS, FINGRID_TZ, LAYOUT_TEXT, layout_contradictions
 from .timezones import localize
 from .units import Quantity
+from ..defaults import DUPLICATE_RULES, FORMATS, LONG_GAP_RULES, MAX_GAP_S, ORDER_RULES
 
-FORMATS = ("auto", "fingrid", "dtu", "statnett", "csv", "parquet")
+
 MAX_SPIKE_FRACTION = 0.05
 """More than this fraction of samples (and more than 3) outside the plausible band is refused
 (a wrong unit or a broken file, not spikes)."""
 RESAMPLE_TO_S = 1.0
 """Input step [s] that ``resample='auto'`` gives data sampled faster (the paper's 1 s)."""
-DUPLICATE_RULES = ("refuse", "first", "last", "mean")
-ORDER_RULES = ("refuse", "sort")
-LONG_GAP_RULES = ("split", "refuse", "interpolate")
 MAX_LISTED = 200
 MAX_NUMERIC_STEP_S = 60.0
 """Numeric times (seconds from the start) further apart than this [s] are refused (ms?)."""
@@ -66,7 +64,7 @@ class Rules:
     fmt: str = "auto"
     unit: str = "auto"
     tz: Optional[str] = None
-    max_gap_s: float = 300.0
+    max_gap_s: float = MAX_GAP_S
     long_gaps: str = "split"
     duplicates: str = "refuse"
     order: str = "refuse"

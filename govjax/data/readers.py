@@ -62,10 +62,9 @@ from .records import F0, DataError, FrequencyRecord, mean_std
 from .dates import DateReading
 from .sources import os_error, resolve_source
 from .units import FREQUENCY, Quantity, frequency_unit
+from ..defaults import SPIKE_BAND_HZ
+from ..defaults import MAX_GAP_S
 
-SPIKE_BAND_HZ = (47.5, 52.5)
-"""Plausible band [Hz]: outside it a sample is a spike (Nordic grid code: generators may trip
-below 47.5 Hz and above 51.5-52.5 Hz, so a measured value outside is a glitch)."""
 
 
 OTHER_QUANTITY_WORDS = ("gvo", "guide_vane", "guidevane", "opening", "servo", "stroke", "wicket",
@@ -89,7 +88,7 @@ def _not_other_quantity(rep: dict, column, src: str) -> None:
 
 def read_frequency(source, *, format: str = "auto", column: Optional[str] = None,
                    time_column: Optional[str] = None, unit: str = "auto",
-                   tz: Optional[str] = None, max_gap_s: float = 300.0,
+                   tz: Optional[str] = None, max_gap_s: float = MAX_GAP_S,
                    long_gaps: str = "split", duplicates: str = "refuse", order: str = "refuse",
                    spike_band_hz: Optional[Sequence[float]] = SPIKE_BAND_HZ,
                    resample="auto", start=None, end=None, dayfirst: bool = False,
@@ -130,7 +129,7 @@ def read_frequency(source, *, format: str = "auto", column: Optional[str] = None
 
 
 def load_frequency(path, *, unit: str = "auto", column: Optional[str] = None,
-                   time_column: Optional[str] = None, max_gap_s: float = 300.0,
+                   time_column: Optional[str] = None, max_gap_s: float = MAX_GAP_S,
                    allow_long_gaps: bool = False, start=None, end=None) -> FrequencyRecord:
     """:func:`read_frequency` with every rule strict: one uninterrupted record as sampled.
 
@@ -153,7 +152,7 @@ def load_frequency(path, *, unit: str = "auto", column: Optional[str] = None,
 
 def read_series(source, quantity: Quantity, *, band=None, format: str = "auto",
                 column: Optional[str] = None, time_column: Optional[str] = None,
-                unit: str = "auto", tz: Optional[str] = None, max_gap_s: float = 300.0,
+                unit: str = "auto", tz: Optional[str] = None, max_gap_s: float = MAX_GAP_S,
                 long_gaps: str = "split", duplicates: str = "refuse", order: str = "refuse",
                 resample=None, start=None, end=None, dayfirst: bool = False,
                 date_format: Optional[str] = None):

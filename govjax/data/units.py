@@ -9,8 +9,9 @@ from typing import Callable, Optional
 import numpy as np
 
 from .records import F0, DataError
+from ..defaults import FREQUENCY_UNITS
 
-UNITS = ("hz", "hz-deviation", "mhz-deviation")
+UNITS = FREQUENCY_UNITS
 UNIT_ALIASES = {
     "hz": "hz", "absolute": "hz",
     "hz-deviation": "hz-deviation", "hz_deviation": "hz-deviation", "hz-dev": "hz-deviation",

@@ -30,6 +30,7 @@ from typing import NamedTuple
 import jax.numpy as jnp
 from jax import lax
 
+from ..defaults import TABLE1_ACTUATOR, TABLE1_SETTINGS
 from . import filters
 from .numerics import TD_MAX_S
 
@@ -42,19 +43,19 @@ class GovernorParams(NamedTuple):
     """The settings a plant owner can change (docs/model.md section 2). Floats, or arrays when
     traced: gradients flow through them. Every filter is off (the identity) at 0."""
 
-    kp: float = 1.0
+    kp: float = TABLE1_SETTINGS["kp"]
     """K_p, proportional gain [pu/pu]; Table 1: 1.0."""
-    ki: float = 5.0 / 12.0
+    ki: float = TABLE1_SETTINGS["ki"]
     """K_i, integral gain [1/s]; Table 1: 5/12 = 0.41667."""
-    bp: float = 0.04
+    bp: float = TABLE1_SETTINGS["bp"]
     """b_p, permanent droop [pu/pu]; Table 1 (EP1): 0.04."""
-    tf: float = 0.0
+    tf: float = TABLE1_SETTINGS["tf"]
     """T_f, time constant of the linear filter 1/(T_f s + 1) [s], eq. (1); default 0 (off),
     Table 4 varies it."""
-    dead_zone: float = 0.0
+    dead_zone: float = TABLE1_SETTINGS["dead_zone"]
     """E_dz, dead-zone half width [pu of frequency]; default 0 (off), Table 4's "+-0.01 %" is
     0.0001."""
-    floating_dead_zone: float = 0.0
+    floating_dead_zone: float = TABLE1_SETTINGS["floating_dead_zone"]
     """E_fdz, floating-dead-zone total band width [pu of frequency]; default 0 (off), Table 4's
     "2 x 0.01 %" is 0.0002."""
 
@@ -67,11 +68,11 @@ class Mechanics(NamedTuple):
     scalars inside a compiled run, so that gradients flow through them and a new value does
     not recompile the scan."""
 
-    ty: float = 0.25
+    ty: float = TABLE1_ACTUATOR["ty"]
     """T_y, servo-motor lag [s]; Table 1 "Lag": 0.25."""
-    by: float = 0.00029
+    by: float = TABLE1_ACTUATOR["by"]
     """B_y, backlash total band width [pu of stroke]; Table 1: 0.00029."""
-    td: float = 0.097
+    td: float = TABLE1_ACTUATOR["td"]
     """T_d, pure delay [s]; Table 1: 0.097. At most ``TD_MAX_S`` (``Numerics.max_delay``)."""
 
 

@@ -26,6 +26,7 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
+from ..defaults import TABLE2_GRID
 from . import filters
 from .turbine import hold_coefficients, hold_lag
 
@@ -35,17 +36,17 @@ class GridParams(NamedTuple):
     scalars inside a compiled run, so that gradients flow through them and a new value does
     not recompile the scan."""
 
-    k: float = 0.4
+    k: float = TABLE2_GRID["k"]
     """K, plant scaling factor [pu]; Table 2: "10 x b_p" = 0.4 with the default b_p 0.04. Kept
     fixed when a setting changes b_p, so that b_p changes the system's regulating strength
     (Section 3.1)."""
-    tw: float = 1.5
+    tw: float = TABLE2_GRID["tw"]
     """T_w, water time constant [s]; Table 2: 1.5."""
-    m: float = 13.0
+    m: float = TABLE2_GRID["m"]
     """M, system inertia [s]; Table 2: 13."""
-    d: float = 0.5
+    d: float = TABLE2_GRID["d"]
     """D, load damping constant [pu]; Table 2: 0.5."""
-    tp: float = 0.1
+    tp: float = TABLE2_GRID["tp"]
     """t_p, time constant of the grid inverse's noise pole [s]; not in Table 2: 0.1 s
     (Section 2.1.3, docs/model.md section 3)."""
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..defaults import DT_S, OUTPUT_STEP_S
+
 TD_MAX_S = 1.0
 """The largest actuator delay T_d [s] accepted without saying so (ten times Table 1's
 0.097 s): ``Numerics.max_delay`` raises it. The delay buffer's length is static (it fixes the
@@ -25,9 +27,9 @@ movement (docs/model.md section 6)."""
 class Numerics:
     """How a run is discretised and counted. Static (hashable): part of a compiled scan's key."""
 
-    dt: float = 0.01
+    dt: float = DT_S
     """Integration step [s]."""
-    output_step: float = 0.2
+    output_step: float = OUTPUT_STEP_S
     """Step at which the GVO is sampled for the movement indicators [s]."""
     input_interp: str = "linear"
     """Input between samples: ``hold`` or ``linear`` (``change-point`` is applied at load time)."""

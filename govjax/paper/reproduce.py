@@ -19,6 +19,7 @@ from ..model.plant import DEFAULT_PLANT, Plant, simulation_kwargs
 from ..sim.drivers import result_dict, simulate
 from . import formulas
 from . import tables as paper
+from ..defaults import MIN_SEGMENT_S
 
 SIM_KEYS = ("distance_pu", "movements", "freq_mean_offset_hz", "freq_std_hz")
 # Numerics with which the paper's amounts were matched best (docs/model.md): output at 0.2 s,
@@ -53,7 +54,7 @@ def _formula_columns(table: int, p: GovernorParams) -> dict:
 
 def reproduce_table(table: int, df, *, interval_s: float = 1.0,
                     numerics: Numerics = REPRODUCE_NUMERICS, progress: bool = False,
-                    min_segment_s: float = 60.0, plant: Plant = DEFAULT_PLANT) -> dict:
+                    min_segment_s: float = MIN_SEGMENT_S, plant: Plant = DEFAULT_PLANT) -> dict:
     """Simulate every row of Table ``table`` (3 or 4) on ``df`` [pu] and compare to the paper.
 
     ``plant``: the actuator, turbine and grid constants and the in-service settings (the grid

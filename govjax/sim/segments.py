@@ -23,11 +23,8 @@ from ..model.governor import GovernorParams
 from ..model.numerics import Numerics
 from .indicators import merge_mean_std
 from .drivers import SimResult, result_dict, simulate
+from ..defaults import MIN_SEGMENT_S
 
-MIN_SEGMENT_S = 60.0
-"""Segments shorter than this [s] are not simulated by default: the start from steady state
-would dominate them (the PI integrator's time constant is Kp / Ki = 2.4 s, the grid's
-M / D = 26 s)."""
 
 
 @dataclass

@@ -46,8 +46,11 @@ from ..model.grid import GridParams
 from ..model.numerics import Numerics
 from .engine import make_config, run_inputs
 from .drivers import simulate_traced, validate_inputs
+from ..defaults import GRAD_METHODS as METHODS
+from ..defaults import UNITS as ALL_UNITS
+from ..defaults import GRAD_WRT as WRT
+from ..defaults import TEMPERATURE_PU as DEFAULT_TEMPERATURE
 
-WRT = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone")
 OUTPUTS = ("distance_pu", "freq_std_hz", "movements")
 MECH_WRT = {"ty": "ty", "by": "by", "td": "td"}
 """Names of the actuator's constants (``Mechanics`` fields)."""
@@ -56,11 +59,7 @@ GRID_WRT = {"tw": "tw", "k": "k", "m": "m", "d": "d"}
 CONSTANTS = tuple(MECH_WRT) + tuple(GRID_WRT)
 EXACT_WRT = ("ty", "td", "tw", "k", "m", "d")
 """The constants that may be differentiated in exact mode."""
-UNITS = {"kp": "pu/pu", "ki": "1/s", "bp": "pu/pu", "tf": "s", "dead_zone": "pu",
-         "floating_dead_zone": "pu", "ty": "s", "by": "pu", "td": "s", "tw": "s", "k": "pu",
-         "m": "s", "d": "pu"}
-METHODS = ("forward", "reverse")
-DEFAULT_TEMPERATURE = 1e-6
+UNITS = {k: v for k, v in ALL_UNITS.items() if k != "tp"}
 
 
 def _split(theta, wrt, base: GovernorParams, consts):

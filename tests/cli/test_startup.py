@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from govjax.cli import choices
+from govjax import defaults
 from govjax.cli.app import COMMANDS
 from govjax.cli.cache import cache_dir
 
@@ -73,10 +73,54 @@ def test_help_of_every_command_costs_at_most_three_numpy_imports():
     assert not slow, f"--help slower than 3x 'import numpy' ({numpy_s:.3f} s): {slow}"
 
 
-@pytest.mark.parametrize("name", sorted(choices.LIBRARY))
-def test_parser_vocabulary_equals_the_library(name):
-    module, attr, how = choices.LIBRARY[name]
-    assert getattr(choices, name) == how(getattr(importlib.import_module(module), attr))
+def _parsed(*argv):
+    from govjax.cli.app import build_parser
+
+    return build_parser().parse_args(list(argv))
+
+
+def test_parser_defaults_are_the_library_defaults():
+    """What --help shows as a default is what the library itself defaults to: the parser reads
+    every default from govjax.defaults, and the library's signatures use the same values."""
+    import inspect
+
+    from govjax.analysis.calibrate import FitOptions
+    from govjax.analysis.pareto import pareto
+    from govjax.analysis.tuning import DEFAULT_BOUNDS, Proxy, tune
+    from govjax.data.readers import read_frequency
+    from govjax.model.governor import GovernorParams, Mechanics
+    from govjax.model.numerics import Numerics
+    from govjax.sim.segments import MIN_SEGMENT_S
+
+    def default(fn, name):
+        return inspect.signature(fn).parameters[name].default
+
+    sim = _parsed("simulate")
+    assert (sim.dt, sim.output_step) == (Numerics().dt, Numerics().output_step)
+    assert sim.max_gap == default(read_frequency, "max_gap_s")
+    assert sim.min_segment == MIN_SEGMENT_S
+    tn = _parsed("tune", "--max-freq-std", "default")
+    assert tn.iterations == default(tune, "iterations")
+    assert (tn.proxy_dt, float(tn.proxy_days)) == (Proxy().dt, Proxy().days)
+    pa = _parsed("pareto")
+    assert (pa.points, pa.iterations) == (default(pareto, "n_points"),
+                                          default(pareto, "iterations"))
+    cal = _parsed("calibrate", "g.csv")
+    assert (cal.starts, cal.iterations) == (FitOptions().starts, FitOptions().iterations)
+    fc = _parsed("fcr")
+    assert fc.dt == Numerics().dt
+    assert choices_of("tune", "--fcr") == tuple(sorted(__import__(
+        "govjax.analysis.fcr", fromlist=["PRODUCTS"]).PRODUCTS))
+    assert DEFAULT_BOUNDS is defaults.DEFAULT_BOUNDS
+    assert GovernorParams()._asdict() == defaults.TABLE1_SETTINGS
+    assert Mechanics()._asdict() == defaults.TABLE1_ACTUATOR
+
+
+def choices_of(command, flag):
+    from govjax.cli.app import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command").choices[command]
+    return tuple(next(a for a in sub._actions if flag in a.option_strings).choices)
 
 
 def test_cache_folder_from_the_environment(tmp_path):

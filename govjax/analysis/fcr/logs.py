@@ -20,8 +20,8 @@ from .linear import frequency_grid
 from .products import F0, PERIODS, RAMP_START_HZ, STATIONARY_PERIODS, T_FME_S, Product, product
 from .ramps import evaluate_ramps, ramp_times
 from .signals import evaluate_sines, evaluate_step_sequence, fit_sine, interpolate_response
+from ...defaults import FCR_LOG_TESTS as TESTS
 
-TESTS = ("sine", "steps", "ramps")
 MIN_RATE_HZ = {"fcr-n": 5.0, "fcr-d-up": 10.0, "fcr-d-down": 10.0}
 """Logging (§4.3): at least 5 samples/s for FCR-N, 10 for FCR-D."""
 FREQUENCY_RESOLUTION_HZ = 0.005

@@ -12,6 +12,8 @@ from typing import Optional
 
 import jax.numpy as jnp
 
+from ...defaults import RAMP_READINGS, T_FME_S
+
 
 F0 = 50.0
 """Nominal frequency f0 [Hz]."""
@@ -41,9 +43,6 @@ REQ1_BAND = (0.95, 1.20)
 """Req. 1 (§3.1.1, §3.1.2): stationary activation within -5 % / +20 % of the theoretical."""
 FCR_D_PERIODS = PERIODS[:7]
 """Req. 9 for FCR-D without mode shifting (§3.2, test programme): the periods 10 ... 70 s."""
-T_FME_S = 1.0
-"""T_FME, the frequency-measurement lag F_FME = 1/(1 + s T_FME) of an internally injected test
-signal (§4.4, Eq. 33; the document's default 1 s) [s]."""
 CROSSING_LIMIT = -(1.0 - STABILITY_RADIUS * MARGIN_FACTOR)
 """Req. 8 (§3.2): every crossing of the negative real axis by F G_stab at Re > -0.5915."""
 REQ4_DELAY_S = 4.4
@@ -151,9 +150,6 @@ RAMP_SEQUENCE = (
 FCR-D down mirrors the targets about 50 Hz."""
 RAMP_START_HZ = 49.9
 """Ramp 0: the sequence starts settled at 49.9 Hz (FCR-D down 50.1 Hz)."""
-RAMP_READINGS = ("rate", "printed")
-"""Tab. 4's ramp times: "rate" (reading A, each ramp from its rate and target) or "printed"
-(reading B, the printed end times, i.e. rates 0.145, 0.375, 0.475 Hz/s for ramps 1, 7, 8)."""
 
 
 def product(name) -> Product:

@@ -16,10 +16,8 @@ from .products import (F0, RAMP_READINGS, RAMP_SEQUENCE, RAMP_START_HZ, REQ2_TIM
                        REQ4_DELAY_S, REQ4_ENERGY_S, REQ4_REF_FRACTION, REQ4_WINDOW_S, Product,
                        product)
 from .signals import STEADY_WINDOW_S, simulate_response
+from ...defaults import REQ4_INTEGRANDS
 
-REQ4_INTEGRANDS = ("signed", "positive")
-"""Req. 4's integrand: "signed" (the formula, the digest's reading) or "positive" (the prose:
-only the energy exceeding the reference)."""
 
 
 def ramp_times(reading: str = "rate") -> list:

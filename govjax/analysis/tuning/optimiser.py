@@ -27,6 +27,7 @@ from optax.projections import projection_box
 
 from .constraints import stability_constraint
 from .problem import Problem, progress_bar
+from ...defaults import TUNE_ITERATIONS
 
 
 @dataclass
@@ -221,7 +222,7 @@ class _BestFeasible:
         return np.where(np.isfinite(self.obj)[:, None], self.u, u)
 
 
-def optimise(problem: Problem, u0, spec: Spec, *, iterations: int = 40, lr: float = 0.1,
+def optimise(problem: Problem, u0, spec: Spec, *, iterations: int = TUNE_ITERATIONS, lr: float = 0.1,
              lr_end: float = 0.003, delta: float = 0.003, momentum: float = 0.0,
              temperatures: Optional[tuple] = None, final_values: bool = True,
              desc: str = "optimising") -> OptResult:

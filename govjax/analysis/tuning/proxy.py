@@ -16,6 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ...defaults import PROXY_DAYS, PROXY_DT_S, PROXY_WINDOW_S
 from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
 from ...sim.drivers import simulate_traced
@@ -24,11 +25,11 @@ from ...sim.drivers import simulate_traced
 class Proxy:
     """What the optimiser simulates (see the module docstring)."""
 
-    dt: float = 0.05
+    dt: float = PROXY_DT_S
     """Integration step of the proxy [s]."""
-    days: Optional[float] = 3.0
+    days: Optional[float] = PROXY_DAYS
     """Days of the record simulated per evaluation (windows spread over it); None: all."""
-    window_s: float = 6 * 3600.0
+    window_s: float = PROXY_WINDOW_S
     """Length of one window [s] (each starts from rest)."""
     t_start: float = 1e-5
     t_end: float = 1e-6

@@ -14,19 +14,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...model.governor import GovernorParams
+from ...defaults import DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE
 
-TUNABLE = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone", "bp")
-"""Parameters the tuner can change (``bp`` only when asked: it sets the regulating strength)."""
-DEFAULT_PARAMS = ("kp", "ki", "tf", "floating_dead_zone")
-DEFAULT_BOUNDS = {
-    "kp": (0.0, 10.0),
-    "ki": (0.05, 5.0),
-    "tf": (0.0, 5.0),
-    "dead_zone": (0.0, 0.0005),
-    "floating_dead_zone": (0.0, 0.001),
-    "bp": (0.02, 0.08),
-}
-"""Default box [lo, hi] of each parameter, in its own units (``UNITS``)."""
 LOG_SCALE = ("ki",)
 """Parameters searched on a log scale (positive, spanning decades)."""
 UNITS = {"kp": "pu/pu", "ki": "1/s", "tf": "s", "dead_zone": "pu", "floating_dead_zone": "pu",

@@ -22,6 +22,7 @@ from .optimiser import OptResult, Spec, optimise
 from .problem import Problem
 from .proxy import Proxy
 from .space import DEFAULT_PARAMS, Space
+from ...defaults import TUNE_ITERATIONS
 
 SETTINGS = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone", "bp")
 """The reported entries of a setting."""
@@ -160,7 +161,7 @@ def _tuned_result(problem: Problem, ex: dict, described: dict, minimise_wear: bo
 def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional[dict] = None,
          start: GovernorParams = GovernorParams(), max_freq_std=None, max_distance=None,
          max_response_time: Optional[float] = None, fcr: Optional[str] = None,
-         numerics: Numerics = Numerics(), proxy: Proxy = Proxy(), iterations: int = 40,
+         numerics: Numerics = Numerics(), proxy: Proxy = Proxy(), iterations: int = TUNE_ITERATIONS,
          rounds: int = 3, amount_weight: float = 0.0, holdout=None, mech: Mechanics = Mechanics(),
          grid: GridParams = GridParams(), progress: bool = False,
          problem: Optional[Problem] = None, multistart: bool = True,
