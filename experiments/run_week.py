@@ -1,6 +1,6 @@
-"""Tuning experiments on the measured week (issue 6): fronts, single tunings, baselines, hold-out.
+"""Tuning experiments on the measured week : fronts, single tunings, baselines, hold-out.
 
-    PYTHONPATH=. python experiments/run_week.py --what both  [--baselines random,nsga2]
+    PYTHONPATH=. python experiments/run_week.py --what both  [--baselines random]
     PYTHONPATH=. python experiments/run_week.py --what pi
     PYTHONPATH=. python experiments/run_week.py --what filters
 
@@ -12,7 +12,7 @@ frequency std is very sensitive to it and the smooth proxy is a poor guide, see 
 experiments/results/<what>_*:
 
 - ``front.json`` / ``front.png``: the 12-point Pareto front (``govjax pareto``'s result), the
-  paper's settings, and (with --baselines) random search and NSGA-II at the front's number of
+  paper's settings, and (with --baselines) random search at the front's number of
   full simulations, with hypervolumes;
 - ``tune_week.json``: ``govjax tune --max-freq-std default`` on the whole week;
 - ``tune_holdout.json``: the same tuned on the first five days, with the exact figures of the
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--what", choices=sorted(PARAMS), default="both")
     ap.add_argument("--data", default=None, help="measured week (default: the shared week)")
-    ap.add_argument("--baselines", default="", help="random,nsga2 (for the front)")
+    ap.add_argument("--baselines", default="", help="random (for the front)")
     ap.add_argument("--skip", default="", help="comma list of steps to skip: front,week,holdout")
     args = ap.parse_args(argv)
     from govjax.data import shared_data_path

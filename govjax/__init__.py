@@ -21,7 +21,9 @@ else:                           # read by JAX when it is imported
 _EXPORTS = {
     "DEFAULT_SETTINGS": "model.governor", "GovernorParams": "model.governor",
     "Mechanics": "model.governor", "GridParams": "model.grid", "Numerics": "model.numerics",
-    "SimResult": "sim.drivers", "simulate": "sim.drivers", "simulate_traced": "sim.drivers",
+    "Plant": "model.plant", "read_plant": "model.plant", "read_frequency": "data.readers",
+    "SimResult": "sim.drivers", "simulate_traced": "sim.drivers",
+    "Study": "sim.study", "simulate": "sim.study",
 }
 __all__ = list(_EXPORTS)
 __version__ = "0.1.0"

@@ -199,18 +199,17 @@ instead of minutes, and a rougher front than the week's above. The figures are n
 """)
 
 code("""
-from govjax import Numerics
+from govjax import Numerics, Study
 from govjax.analysis import pareto
 from govjax.analysis import tuning as tune
 from govjax.data import synthetic_nordic
 from govjax.report.figures import pareto_front
 
-rec = synthetic_nordic(days=0.25, seed=7)
-nu = Numerics(dt=0.05)
-problem = tune.Problem(rec.df, numerics=nu, space=tune.Space.make(("kp", "ki", "floating_dead_zone")),
+study = Study(synthetic_nordic(days=0.25, seed=7), numerics=Numerics(dt=0.05))
+problem = tune.Problem(study, space=tune.Space.make(("kp", "ki", "floating_dead_zone")),
                        proxy=tune.Proxy(days=None, window_s=3 * 3600))
-res = pareto.pareto(rec.df, n_points=6, iterations=16, problem=problem)
-res["numerics"] = dict(dt_s=0.05, input_interp="linear", output_step_s=0.2)
+res = pareto.pareto(problem, n_points=6, iterations=16)
+res["numerics"] = study.numerics_info()
 import tempfile
 png = Path(tempfile.mkdtemp()) / "live_front.png"
 pareto_front(res, str(png), title="Live example: 6 h synthetic")

@@ -160,6 +160,14 @@ def test_library_confined_to_its_layer(library, allowed):
     assert not bad, f"{library} imported outside {allowed}: {bad}"
 
 
+@pytest.mark.parametrize("library", ["jax", "jaxlib", "numpy", "pandas", "optax", "scipy"])
+def test_the_command_line_computes_nothing_itself(library):
+    """cli/ is argparse -> Study -> call -> print: it imports none of the numerical libraries
+    (every number comes from the library below it)."""
+    bad = [m for m, (_, outer) in GRAPH.items() if m.startswith("govjax.cli") and library in outer]
+    assert not bad, f"{library} imported by the command line: {bad}"
+
+
 def test_size_limits():
     bad = []
     for mod, path in MODULES.items():

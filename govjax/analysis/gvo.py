@@ -8,25 +8,24 @@
   :func:`govjax.sim.indicators.movements_numpy`; the sweep over thresholds is paper Figure 5.
   The indicators depend on the sampling step: every result says which.
 - :func:`compare` simulates the governor driven by the measured frequency over the interval
-  of a measured GVO and puts them side by side (paper Figure 4). The simulated GVO is a
-  deviation from the operating point, the measured one an absolute opening: both are shown
-  and compared as deviations from their own mean over the interval.
+  of a measured GVO and puts them side by side (paper Figure 4), on calibration's alignment
+  (:mod:`govjax.analysis.alignment`): the same window, settling, setpoint jumps and offsets,
+  so its RMS difference is calibration's residual before the fit.
 """
 
 from __future__ import annotations
-
-from .._json import jsonable
 
 import math
 from typing import Sequence
 
 import numpy as np
-import pandas as pd
 
+from .._json import jsonable
 from ..data.gvo import GVORecord
-from ..data.records import DataError, FrequencyRecord, input_for_scan
-from ..sim.indicators import STOP_TOL
+from ..data.records import DataError
+from ..defaults import FIT_JUMP_PU, FIT_SETTLE_S
 from ..defaults import PAPER_THRESHOLD_PU as PAPER_THRESHOLD
+from ..sim.indicators import STOP_TOL
 
 DEFAULT_THRESHOLDS = tuple([0.0] + list(np.round(np.geomspace(1e-6, 1e-2, 25), 12)))
 
@@ -96,82 +95,50 @@ def gvo_summary(rec: GVORecord, thresholds=DEFAULT_THRESHOLDS) -> dict:
 
 
 # ============================================================================ comparison
-def compare(gvo: GVORecord, freq, params=None, *, numerics=None, interp: str = "auto",
-            warmup_s: float = 600.0, threshold: float = PAPER_THRESHOLD, plant=None) -> dict:
-    """Simulated against measured GVO over the measured GVO's interval (paper Figure 4).
+def compare(gvo: GVORecord, study, settings=None, *, settle_s: float = FIT_SETTLE_S,
+            jump_pu: float = FIT_JUMP_PU, threshold: float = PAPER_THRESHOLD) -> dict:
+    """Simulated against measured GVO over their overlap (paper Figure 4), on the alignment
+    and with the residual that calibration uses (``alignment.align``, ``gvo_residual``): the
+    same RMS difference as ``calibrate``'s ``rms_before_pu`` at the same settings and plant.
 
-    ``freq``: the measured frequency (a FrequencyRecord or SegmentedRecord) covering that
-    interval (and, when it can, ``warmup_s`` before it, simulated and discarded so the start
-    from steady state has died out). Both need timestamps, or both relative times from the
-    same origin. The simulated open-loop GVO (``params``, default Table 1) is sampled at
-    the measured GVO's times (linear interpolation from the output step). Returns the traces
-    (as deviations from their own mean) and: RMS difference, correlation, std of each, and
-    movement amount and distance of each at ``threshold``, counted at the measured step.
-    ``plant`` (a ``model.plant.Plant``; default Tables 1-2): the actuator's constants."""
-    from dataclasses import replace
-
+    ``study``: the Study of the measured frequency (its record, reading, numerics and plant:
+    the plant's actuator, and its settings in service unless ``settings`` are given). The
+    simulated open-loop GVO starts ``settle_s`` before the measured one where the frequency
+    covers it, from its steady state; the first ``settle_s`` and the setpoint jumps are left
+    out, and one offset per segment between jumps is removed. Returns the traces and: RMS
+    difference, correlation, std of each, and the movement amount and distance of each at
+    ``threshold``, counted at the output step."""
     from ..model.governor import GovernorParams
-    from ..data.segments import segments_of
-    from ..model.numerics import Numerics
-    from ..model.plant import DEFAULT_PLANT, simulation_kwargs
-    from ..sim.drivers import trace
+    from .alignment import align, gvo_residual
 
-    params = GovernorParams() if params is None else params
-    numerics = Numerics() if numerics is None else numerics
-    parts = gvo.segments or (gvo,)
-    g = max(parts, key=lambda p: p.n)          # the longest uninterrupted GVO part
-    segs = segments_of(freq)
-    if (g.start is None) != (segs[0].start is None):
-        raise DataError("the GVO and the frequency record must both have timestamps (or both "
-                        "relative times): their intervals cannot be matched otherwise")
-    t_lo, t_hi = 0.0, (g.n - 1) * g.interval_s
-    seg, off = None, 0.0
-    for s in segs:
-        so = 0.0 if s.start is None else (s.start - g.start).total_seconds()
-        if so <= t_lo + 1e-9 and so + (s.n - 1) * s.interval_s >= t_hi - 1e-9:
-            seg, off = s, so
-            break
-    if seg is None:
-        raise DataError(f"no uninterrupted part of the frequency record covers the GVO's "
-                        f"interval ({g.start}, {t_hi:g} s): give frequency data over the same "
-                        "interval (or read the GVO with start=/end= inside the frequency's)")
-    a_s = max(0.0, -off - warmup_s)           # window in the segment's own seconds
-    i0 = int(math.floor(a_s / seg.interval_s))
-    i1 = int(math.ceil((t_hi - off) / seg.interval_s)) + 2
-    sub = FrequencyRecord(seg.hz[i0:min(i1, seg.n)], seg.interval_s,
-                          None if seg.start is None else seg.start + pd.Timedelta(
-                              seconds=i0 * seg.interval_s), seg.source, seg.report)
-    df, scan_interp, used = input_for_scan(sub, interp)
-    nu = replace(numerics, input_interp=scan_interp)
-    iv = sub.interval_s
-    w0 = -off - i0 * iv                       # GVO start in sub's seconds (the warm-up)
-    k0 = int(math.floor(w0 / iv + 1e-9))
-    n_need = int(math.ceil((w0 + t_hi) / iv - 1e-9)) - k0 + 1
-    n_win = min(n_need, sub.n - 1 - k0)       # trace needs k0 + n_win < sub.n
-    if n_win < 1:
-        raise DataError("the frequency record ends before the GVO interval does")
-    tr = trace(df, params, start_s=k0 * iv, duration_s=n_win * iv, interval_s=iv,
-               numerics=nu, **simulation_kwargs(DEFAULT_PLANT if plant is None else plant))
-    t_g = w0 + g.time_s()
-    keep = t_g <= tr["t_s"][-1] + 1e-9
-    t_g = t_g[keep]
-    y_sim = np.interp(t_g, tr["t_s"], tr["y_open"])
-    f_sim = np.interp(t_g, tr["t_s"], tr["f_meas_hz"])
-    y_meas = g.y[keep]
+    p = study.settings() if settings is None else settings
+    if not isinstance(p, GovernorParams):
+        raise TypeError(f"settings must be a GovernorParams, got {type(p).__name__}")
+    al = align(gvo, study, settle_s=settle_s, jump_pu=jump_pu)
+    names = ("kp",)
+    r = np.asarray(gvo_residual(al, names, p, study.plant.actuator, study.numerics)(
+        np.array([p.kp]), "exact", 0.0))
+    k = np.flatnonzero(al.weight > 0)
+    step = study.numerics.output_step
+    y_meas = al.y[k]
+    y_sim = y_meas - r[k]              # the simulated GVO with each segment's offset applied
     dm, ds = y_meas - y_meas.mean(), y_sim - y_sim.mean()
     corr = float(np.corrcoef(dm, ds)[0, 1]) if dm.std() > 0 and ds.std() > 0 else math.nan
     am, dmv = movements(y_meas, threshold)
     as_, dsv = movements(y_sim, threshold)
-    from ..paper.reproduce import settings_dict
-
+    t = k * step
+    f_hz = 50.0 * (1.0 + np.interp(t, np.arange(al.df.size) * al.interval_s, al.df))
     return jsonable(dict(
-        start=None if g.start is None else str(g.start), duration_s=float(t_g[-1] - t_g[0]),
-        sampling_s=g.interval_s, settings=settings_dict(params), numerics=nu.as_dict(),
-        input_interp_used=used, warmup_s=float(w0),
-        rms_difference_pu=float(np.sqrt(np.mean((dm - ds) ** 2))), correlation=corr,
+        start=al.report["fitted_from"], duration_s=float(t[-1] - t[0]),
+        sampling_s=gvo.interval_s, compared_at_s=step,
+        settings={k_: float(v) for k_, v in p._asdict().items()},
+        numerics=study.numerics_info(), input_interp_used=study.reading.why,
+        settle_s=float(settle_s), alignment=al.report,
+        rms_difference_pu=float(np.sqrt(np.mean(r[k] ** 2))), correlation=corr,
         std_measured_pu=float(dm.std()), std_simulated_pu=float(ds.std()),
         measured=dict(amount=am, distance_pu=dmv), simulated=dict(amount=as_, distance_pu=dsv),
         threshold_pu=threshold,
-        note=("both as deviations from their own mean over the interval; indicators counted at "
-              f"the measured step {g.interval_s:g} s (the simulated GVO sampled there)"),
-        traces=dict(t_s=t_g - w0, f_hz=f_sim, y_measured=dm, y_simulated=ds)))
+        note=("the measured GVO interpolated onto the simulation's output step; one offset per "
+              "segment between setpoint jumps removed (the alignment of calibrate); "
+              f"indicators counted at the output step {step:g} s"),
+        traces=dict(t_s=t - t[0], f_hz=f_hz, y_measured=dm, y_simulated=ds)))

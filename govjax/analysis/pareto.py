@@ -39,18 +39,16 @@ from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
+from ..defaults import PARETO_ITERATIONS, PARETO_POINTS
 from ..model.governor import GovernorParams
 from ..paper import tables as paper
-from ..model.numerics import Numerics
 from . import baselines as base_methods
 from . import fcr
-from .tuning.constraints import Constraints, check_constraints
+from .tuning.constraints import check_constraints
 from .tuning.optimiser import Spec, optimise
 from .tuning.problem import Problem
-from .tuning.proxy import Proxy
-from .tuning.space import Space, parse_params
-from .tuning.tuner import InfeasibleError, describe, tune
-from ..defaults import PARETO_ITERATIONS, PARETO_POINTS
+from .tuning.space import Space
+from .tuning.tuner import InfeasibleError, TuneJob, describe, tune
 
 HV_MARGIN = 0.05
 """The hypervolume's reference point lies this fraction of the front's range beyond its worst
@@ -141,7 +139,7 @@ def evaluate_paper(problem: Problem, fcr_product: Optional[str] = None) -> list:
         inside, why = in_space(problem.space, p)
         d.update(label=label, short=short, table=table, in_space=inside, outside_why=why)
         if fcr_product is not None:
-            rep = fcr.assess(p, fcr_product, mech=problem.mech)
+            rep = fcr.assess(p, fcr_product, plant=problem.study.plant)
             d["fcr_passed"] = bool(rep.passed)
         out.append(d)
     return out
@@ -312,7 +310,7 @@ def _tune_point(problem: Problem, start: GovernorParams, iterations: int,
     the result of that ``tune`` run on ``problem`` where the caller has it already."""
     if tuned is None:
         try:
-            tuned = tune(None, problem=problem, start=start, max_freq_std="default",
+            tuned = tune(problem, start=start, max_freq_std="default",
                          iterations=max(1, round(TUNE_ITERATIONS_PER_FRONT * iterations)))
         except InfeasibleError:
             return None
@@ -520,17 +518,18 @@ def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float,
 # ============================================================================ plot
 
 
+BASELINES = ("random",)
+"""The baselines ``pareto`` can run beside the front (``baselines.random_search``)."""
+
+
 def _run_baselines(problem: Problem, names: Sequence[str], budget: int, seed: int) -> tuple:
     """({name: result}, {name: front}) of each baseline at ``budget`` full simulations."""
     results, fronts = {}, {}
     for name in names:
         tb = time.time()
-        if name == "random":
-            b = base_methods.random_search(problem, budget, seed)
-        elif name == "nsga2":
-            b = base_methods.nsga2(problem, budget, seed)
-        else:
-            raise ValueError(f"unknown baseline {name!r}; choose random or nsga2")
+        if name != "random":
+            raise ValueError(f"unknown baseline {name!r}; choose {', '.join(BASELINES)}")
+        b = base_methods.random_search(problem, budget, seed)
         bf = feasible_front(problem, b["settings"], b["exact"])
         fronts[name] = bf
         results[name] = dict(
@@ -542,19 +541,77 @@ def _run_baselines(problem: Problem, names: Sequence[str], budget: int, seed: in
     return results, fronts
 
 
-def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] = None,
-           n_points: int = PARETO_POINTS, iterations: int = PARETO_ITERATIONS, numerics=None, proxy: Proxy = Proxy(),
-           constraints: Constraints = Constraints(), baselines: Sequence[str] = (),
-           std_max_rel: Optional[float] = None, seed: int = 0, progress: bool = False,
-           problem: Optional[Problem] = None, start: GovernorParams = GovernorParams(),
-           tune_point=True) -> dict:
-    """Front, paper points, comparison and (optionally) baselines in one result dict
-    (``tune_point``: add ``tune``'s point at the default's std, see :func:`front`)."""
+class FrontJob:
+    """What ``pareto`` will run, for ``Study.cost`` / ``pareto_cost``: the proxy's reference,
+    phase 1 and phase 2 of every point, the bias check (and its correction for about half
+    the points), the exact runs of the points, of the paper's settings and of the default,
+    and the tuner's point at the default's std (``tuner.TuneJob``); charged to the counter the
+    run charges."""
+
+    CORRECTED = 0.5
+    """The share of points whose exact std breaks its bound and is optimised again."""
+
+    def __init__(self, problem: Problem, n_points: int, iterations: int, tune_point: bool,
+                 baselines: int = 0):
+        self.problem, self.n, self.iterations = problem, n_points, iterations
+        self.tune_point, self.baselines = tune_point, baselines
+
+    def charge(self, study, counter) -> None:
+        front = study.counter()
+        self._front(study, front)
+        for k, v in front.counts.items():
+            counter.counts[k] += v
+        budget = math.ceil(front.full_simulation_equivalents)
+        counter.exact(self.baselines * budget)           # each baseline: the front's budget
+        counter.exact(len(paper_rows()))                  # the paper's, the default among them
+
+    def _front(self, study, counter) -> None:
+        pr, n = self.problem, self.n
+        n_tan, steps = pr.space.size, pr.proxy_runs.steps
+        it1 = max(1, self.iterations // 2)
+        it2 = max(1, self.iterations - it1)
+        counter.proxy(n, n_tan, steps)                    # the proxy's reference
+        counter.proxy(n * (it1 + 1), n_tan, steps)        # phase 1 and its final values
+        counter.proxy(n * it2, n_tan, steps)              # phase 2
+        counter.proxy(n, n_tan, steps)                    # the bias check
+        counter.exact(n)
+        k = int(round(self.CORRECTED * n))
+        counter.proxy(k * max(5, it2), n_tan, steps)      # the bias correction
+        counter.exact(k + 1)                              # and the default
+        if self.tune_point:
+            TuneJob(pr, max(1, round(TUNE_ITERATIONS_PER_FRONT * self.iterations)), 2
+                    ).charge(study, counter)
+
+
+def pareto_cost(problem: Problem, *, n_points: int = PARETO_POINTS,
+                iterations: int = PARETO_ITERATIONS, tune_point=True,
+                baselines: Sequence[str] = ()) -> dict:
+    """The estimated cost of ``pareto`` (``FrontJob``) in full simulations of the problem's
+    study, made before running by the counter the run charges."""
+    return problem.study.cost(FrontJob(problem, n_points, iterations, tune_point is True,
+                                       len(baselines)))
+
+
+def pareto(problem: Problem, *, n_points: int = PARETO_POINTS,
+           iterations: int = PARETO_ITERATIONS, baselines: Sequence[str] = (),
+           std_max_rel: Optional[float] = None, seed: int = 0,
+           start: Optional[GovernorParams] = None, tune_point=True) -> dict:
+    """The front of ``problem`` (a ``Problem``: its study, space, constraints, proxy and
+    objective; :func:`front`), the paper's settings on the same basis, the comparison, the
+    point a user would choose, hypervolumes and (optionally) ``baselines`` (``BASELINES``) in
+    one result dict. ``tune_point``: add ``tune``'s point at the default's std (see
+    :func:`front`). ``cost``: ``full_simulation_equivalents`` counted beside
+    ``estimated_full_simulation_equivalents`` (``pareto_cost``, made before running)."""
+    if not isinstance(problem, Problem):
+        raise TypeError(f"pareto takes a tuning Problem (Problem(study, ...)), got "
+                        f"{type(problem).__name__}")
+    for b in baselines:
+        if b not in BASELINES:
+            raise ValueError(f"unknown baseline {b!r}; choose {', '.join(BASELINES)}")
     t0 = time.time()
-    if problem is None:
-        problem = Problem(df, interval_s=interval_s, numerics=numerics or Numerics(),
-                          space=Space.make(parse_params(params), bounds), constraints=constraints,
-                          proxy=proxy, progress=progress)
+    start = problem.study.plant.settings if start is None else start
+    estimate = pareto_cost(problem, n_points=n_points, iterations=iterations,
+                           tune_point=tune_point, baselines=baselines)
     problem.reference()
     t_paper = time.time()
     paper_pts = evaluate_paper(problem, problem.constraints.fcr)
@@ -585,4 +642,46 @@ def pareto(df, *, interval_s: float = 1.0, params=None, bounds: Optional[dict] =
         res["baselines"][name]["hypervolume"] = res["hypervolume"]["values"][name]
     res["time_s"]["total"] = time.time() - t0
     res["counts_total"] = dict(problem.counts)
+    # the whole run's count beside its estimate; the front's own share (the baselines'
+    # budget) as front_cost
+    res["front_cost"] = res["cost"]
+    res["cost"] = dict(problem.counts, estimated_full_simulation_equivalents=estimate[
+        "full_simulation_equivalents"])
     return res
+
+
+def read_front(path, require_points: bool = True) -> dict:
+    """A front from a JSON file, the one reader of them: the output of ``govjax pareto
+    --json FILE`` (a dict with ``points``, or with ``front``) or a list of points, each with
+    numbers for ``distance_pu`` and ``freq_std_hz`` (optionally ``label``, ``settings``,
+    ``movements``). Returns a dict with ``points`` (those with both numbers) and, where the
+    file says, ``data`` (the record's summary it was computed on). ValueError (naming the
+    file and the fix) for a file that is not JSON, or (``require_points``) holds no point."""
+    import json
+
+    try:
+        with open(path) as fh:
+            got = json.load(fh)
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read it ({e.strerror}): give the JSON file that "
+                         "govjax pareto --json FILE wrote") from None
+    except ValueError:
+        raise ValueError(f"{path}: not a JSON file: give the file that govjax pareto --json "
+                         "FILE wrote") from None
+    front = dict(got) if isinstance(got, dict) else dict(points=got)
+    pts = front.get("points", front.get("front"))
+
+    def ok(q):
+        return isinstance(q, dict) and all(
+            isinstance(q.get(k), (int, float)) and not isinstance(q.get(k), bool)
+            and math.isfinite(q.get(k)) for k in ("distance_pu", "freq_std_hz"))
+
+    pts = [q for q in pts if ok(q)] if isinstance(pts, list) else []
+    if not pts and require_points:
+        raise ValueError(f"{path}: holds no front (a list of points, each with distance_pu and "
+                         "freq_std_hz): give the file that govjax pareto --json FILE wrote")
+    front["points"] = pts
+    front.pop("front", None)
+    if not isinstance(front.get("data"), dict):
+        front.pop("data", None)
+    return front

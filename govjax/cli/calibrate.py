@@ -6,19 +6,19 @@ import math
 
 from .. import defaults as D
 from .gvo import read_gvo_file
-from .options import CLIError, add_force_option, check_outputs
-from .options import (add_data_options, add_gvo_options, add_numerics_options, add_plant_options,
-                      add_settings_options, emit, load_record, numerics_from, plant_from,
-                      settings_from)
+from .options import (CLIError, add_alignment_options, add_data_options, add_force_option,
+                      add_gvo_options, add_numerics_options, add_plant_options,
+                      add_settings_options, check_alignment_options, check_outputs, emit,
+                      settings_from, study_from)
 
 
 def _names(text: str):
     from ..data.records import DataError
 
     names = [x.strip().replace("-", "_") for x in (text or "").split(",") if x.strip()]
-    bad = [x for x in names if x not in FIT_NAMES]
+    bad = [x for x in names if x not in D.FIT_NAMES]
     if not names or bad or len(set(names)) != len(names):
-        raise DataError(f"--fit {text!r}: give distinct names of {','.join(FIT_NAMES)} "
+        raise DataError(f"--fit {text!r}: give distinct names of {','.join(D.FIT_NAMES)} "
                         "separated by commas, e.g. ty,by,td")
     return names
 
@@ -55,29 +55,25 @@ def run(args):
     check_outputs(args, files={"--out": args.out}, images={"--plot": args.plot})
     if not args.data:
         raise DataError("give the measured frequency of the same period with --data FREQ_FILE")
-    if not (math.isfinite(args.settle) and args.settle >= 0):
-        raise CLIError(f"--settle {args.settle:g} must be >= 0 s (the settling time left out of "
-                       "the residual; default 300)")
-    for flag, n, default in (("--starts", args.starts, FIT_STARTS),
-                             ("--iterations", args.iterations, FIT_ITERATIONS)):
+    check_alignment_options(args)
+    for flag, n, default in (("--starts", args.starts, D.FIT_STARTS),
+                             ("--iterations", args.iterations, D.FIT_ITERATIONS)):
         if n < 1:
             raise CLIError(f"{flag} {n} must be at least 1 (default {default})")
     _window(args.plot_window)              # named before minutes of fitting
     g = read_gvo_file(args)
-    freq = load_record(args)
-    plant = plant_from(args)
+    study = study_from(args)
+    plant = study.plant
     params = settings_from(args, plant)
-    nu = numerics_from(args, "linear")
-    data = align(g, freq, output_step=nu.output_step, settle_s=args.settle,
-                 interp=args.input_interp, jump_pu=args.jump)
+    nu = study.numerics
+    data = align(g, study, settle_s=args.settle, jump_pu=args.jump)
     opt = FitOptions(starts=args.starts, iterations=args.iterations)
     res = calibrate(data, names, params, plant.actuator, nu, opt)
     traces = res.pop("traces")
     new = calibrated_plant(plant._replace(settings=params), res["fitted"],
-                           f"govjax calibrate: {g.source} against {freq.source}")
+                           f"govjax calibrate: {g.source} against {study.record.source}")
     res["plant"] = plant_dict(new)
-    res["numerics"] = dict(nu.as_dict(), input_interp=data.interp_used,
-                           scan_interp=data.scan_interp)
+    res["numerics"] = study.numerics_info()
     files = []
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:
@@ -119,12 +115,7 @@ def register(sub, common) -> None:
                    help=f"constants to fit, comma-separated, of {','.join(D.FIT_NAMES)} (default "
                         f"ty,by,td), starting from the plant's (--plant, --ty/--by/--td, the "
                         f"settings flags); search bounds: {bounds}")
-    c.add_argument("--settle", type=float, default=D.FIT_SETTLE_S, metavar="S",
-                   help="settling time left out of the residual: the simulation starts S s "
-                        f"before the GVO when the frequency covers it (default {D.FIT_SETTLE_S:g})")
-    c.add_argument("--jump", type=float, default=D.FIT_JUMP_PU, metavar="PU",
-                   help="a GVO step larger than this in one output step is a setpoint change: "
-                        f"a new offset from there (default {D.FIT_JUMP_PU:g} pu)")
+    add_alignment_options(c)
     c.add_argument("--starts", type=int, default=D.FIT_STARTS,
                    help=f"starts of the gradient search (default {D.FIT_STARTS})")
     c.add_argument("--iterations", type=int, default=D.FIT_ITERATIONS,

@@ -76,7 +76,6 @@ def run(args) -> dict:
     """Handler of ``govjax fcr``: returns the JSON-able result; prints JSON or a table."""
     from ..analysis.fcr import assess, paper_summary
     from ..analysis.fcr import logs as fcr_logs
-    from ..model.turbine import HydroTurbine
     from ..report.fcr_text import format_report, format_summary
 
     check_outputs(args, images={"--plot": args.plot},
@@ -85,8 +84,6 @@ def run(args) -> dict:
         raise ValueError(f"--tw {args.tw} must be >= 0 s (water time constant; 0 = ideal turbine)")
     ideal = args.tw == 0
     plant = plant_from(argparse.Namespace(**dict(vars(args), tw=None)) if ideal else args)
-    mech = plant.actuator
-    turbine = HydroTurbine(tw=0.0 if ideal else plant.grid.tw)
     if not args.t_fme >= 0:
         raise ValueError(f"--t-fme {args.t_fme} must be >= 0 s (0 switches the measurement lag "
                          "off)")
@@ -106,7 +103,8 @@ def run(args) -> dict:
     if args.logs:
         return _evaluate_logs(args, settings_from(args, plant).bp)
     if getattr(args, "paper_tables", False):
-        rows = paper_summary(args.product, mech=mech, turbine=turbine, dt=args.dt, **options)
+        rows = paper_summary(args.product, plant=plant, ideal_turbine=ideal, dt=args.dt,
+                             **options)
         res = jsonable(dict(product=args.product, rows=rows, plant=_plant_json(plant, ideal)))
         if args.json:
             print(json.dumps(res, indent=1))
@@ -114,7 +112,7 @@ def run(args) -> dict:
             print(format_summary(rows, args.product))
         return res
     p = settings_from(args, plant)
-    rep = assess(p, args.product, mech=mech, turbine=turbine, dt=args.dt,
+    rep = assess(p, args.product, plant=plant, ideal_turbine=ideal, dt=args.dt,
                  keep_series=bool(args.plot or args.write_logs), **options)
     res = rep.as_dict()
     res["plant"] = _plant_json(plant, ideal)

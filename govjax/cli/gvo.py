@@ -5,10 +5,11 @@ from __future__ import annotations
 from typing import Optional
 
 from .. import defaults as D
-from .options import (add_data_options, add_numerics_options, add_settings_options, emit,
-                      load_record, numerics_from, settings_from)
+from .options import (add_alignment_options, add_data_options, add_numerics_options,
+                      add_settings_options, check_alignment_options, emit, settings_from,
+                      study_from)
 from .options import (GVO_FLAGS, CLIError, add_force_option, add_gvo_options, add_plant_options,
-                      check_outputs, cli_words, plant_from)
+                      check_outputs, cli_words)
 
 
 def _thresholds(text: Optional[str]):
@@ -30,6 +31,7 @@ def run(args):
     from ..report.figures import plot_compare, plot_sweep
 
     check_outputs(args, images={"--plot": args.plot, "--compare-plot": args.compare_plot})
+    check_alignment_options(args)
     g = read_gvo_file(args)
     res = gvo_summary(g, _thresholds(args.thresholds))
     cols, unit = g.report.get("columns", {}), g.report.get("unit", {})
@@ -50,20 +52,21 @@ def run(args):
                         for t, a, d in zip(res["sweep"]["threshold_pu"], res["sweep"]["amount"],
                                            res["sweep"]["distance_pu"])))
     if args.data:
-        freq = load_record(args)
-
-        nu = numerics_from(args, "linear")
-        plant = plant_from(args)
-        c = compare(g, freq, settings_from(args, plant), numerics=nu, interp=args.input_interp,
-                    threshold=args.threshold if args.threshold > 0 else D.PAPER_THRESHOLD_PU,
-                    plant=plant)
+        study = study_from(args)
+        c = compare(g, study, settings_from(args, study.plant), settle_s=args.settle,
+                    jump_pu=args.jump,
+                    threshold=args.threshold if args.threshold > 0 else D.PAPER_THRESHOLD_PU)
+        freq = study.record
+        plant = study.plant
         if args.compare_plot:
             files.append(plot_compare(c, args.compare_plot, title=freq.source))
         if not args.traces:
             c.pop("traces")
         res["compare"] = c
         res["plant"] = plant_dict(plant)
-        text += (f"\nsimulated vs measured over {c['duration_s']:.0f} s from {c['start']}: RMS "
+        text += (f"\nsimulated vs measured over {c['duration_s']:.0f} s from {c['start']} (the "
+                 f"first {c['settle_s']:g} s of the overlap left to settle, offsets removed per "
+                 f"segment between setpoint jumps): RMS "
                  f"difference {c['rms_difference_pu'] * 100:.3f} % stroke, correlation "
                  f"{c['correlation']:.2f}; movements {c['simulated']['amount']} vs "
                  f"{c['measured']['amount']}, distance {c['simulated']['distance_pu']:.4f} vs "
@@ -89,6 +92,7 @@ def register(sub, common) -> None:
                    help="with --data: write measured vs simulated GVO (Figure 4) here")
     g.add_argument("--traces", action="store_true", help="with --data: include the traces "
                                                          "in the JSON")
+    add_alignment_options(g)
     add_data_options(p), add_settings_options(p), add_numerics_options(p), common(p)
     add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run)

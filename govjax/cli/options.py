@@ -139,11 +139,15 @@ def add_numerics_options(p: argparse.ArgumentParser, *, threshold: float = 0.0) 
                    help=f"movements shorter than this are noise ({threshold:g} pu)")
 
 
-def numerics_from(args, scan_interp: str):
+def numerics_from(args):
+    """The numerics options as the library's ``Numerics`` (the reading requested included;
+    a command without an option takes the library's default)."""
     from ..model.numerics import Numerics
 
-    return Numerics(dt=args.dt, output_step=args.output_step, input_interp=scan_interp,
-                    threshold=args.threshold)
+    return Numerics(dt=getattr(args, "dt", D.DT_S),
+                    output_step=getattr(args, "output_step", D.OUTPUT_STEP_S),
+                    input_interp=getattr(args, "input_interp", D.INPUT_INTERP),
+                    threshold=getattr(args, "threshold", D.THRESHOLD_PU))
 
 
 def load_record(args):
@@ -153,10 +157,6 @@ def load_record(args):
     from ..data import readers
     from ..data.synthetic import synthetic_nordic
 
-    ms = getattr(args, "min_segment", 60.0)
-    if not (math.isfinite(ms) and ms >= 0):
-        raise CLIError(f"--min-segment {ms:g}: give a length of 0 s or more (segments shorter "
-                       "than it are left out; 0 simulates every segment)")
     if args.data:
         # --start/--end are applied while reading, before gaps are examined: a period
         # without a long gap is one uninterrupted record
@@ -169,116 +169,34 @@ def load_record(args):
     return rec
 
 
-def is_segmented(rec) -> bool:
-    return len(rec.segments) > 1
+def study_from(args, record=None, plant=None):
+    """The command's ``Study``: its record (``load_record``, or ``record``), its plant
+    (``plant_from``, or ``plant``), its numerics and --min-segment. The reading of the record
+    is decided here, once, for everything the command computes."""
+    from ..sim.study import Study
+
+    ms = getattr(args, "min_segment", D.MIN_SEGMENT_S)
+    if not (math.isfinite(ms) and ms >= 0):
+        raise CLIError(f"--min-segment {ms:g}: give a length of 0 s or more (segments shorter "
+                       "than it are left out; 0 simulates every segment)")
+    plant = plant_from(args) if plant is None else plant
+    numerics = numerics_from(args)
+    return Study(load_record(args) if record is None else record, plant, numerics,
+                 min_segment_s=ms)
 
 
-def record_info(rec) -> dict:
-    from ..data.segments import segments_of
+def plant_dict(plant) -> dict:
+    """The ``plant`` object of a JSON result (``model.plant.plant_dict``)."""
+    from ..model.plant import plant_dict as d
 
-    segs = segments_of(rec)
-    # duration_s: the time from each segment's first sample to its last, summed, which is
-    # what a simulation covers (every result's duration_s says the same)
-    info = dict(source=rec.source, interval_s=rec.interval_s,
-                duration_s=float(sum((s.n - 1) * s.interval_s for s in segs)),
-                samples=int(sum(s.n for s in segs)),
-                start=str(rec.start) if rec.start is not None else None, report=rec.report)
-    if rec.report.get("resampled"):
-        r = rec.report["resampled"]
-        info["resampled"] = f"{r['from_s']:g} s -> {r['to_s']:g} s, {r['method']}"
-    if len(segs) > 1:
-        info["segments"] = [dict(start=None if s.start is None else str(s.start), samples=s.n,
-                                 duration_s=(s.n - 1) * s.interval_s) for s in segs]
-    return info
+    return d(plant)
 
 
-def scan_input(args, rec):
-    """(df [pu], scan interpolation, data summary) for a record and --input-interp.
-    For a record split into segments, df is a list (one array per segment)."""
-    from ..data import records as data
-    from ..data.segments import inputs_for_scan
-
-    interp = getattr(args, "input_interp", "auto")
-    bridged = bridged_gaps(rec)
-    if interp == "auto" and bridged:    # decide on the measured samples, not on the ramps
-        interp, why = auto_reading(rec, bridged)
-    if is_segmented(rec):
-        df, scan_interp, used = inputs_for_scan(rec, interp)
-    else:
-        df, scan_interp, used = data.input_for_scan(rec, interp)
-    info = record_info(rec)
-    info["input_interp_used"] = why if bridged and interp != getattr(
-        args, "input_interp", "auto") else used
-    if bridged:
-        info["long_gaps_interpolated"] = [dict(start=g["start"], length_s=g["length_s"])
-                                          for g in bridged]
-    return df, scan_interp, info
-
-
-def bridged_gaps(rec) -> list:
-    """The gaps longer than --max-gap that --allow-long-gaps interpolated (from the report)."""
-    g = rec.report.get("gaps", {})
-    if g.get("long_gaps") != "interpolate":
-        return []
-    return [d for d in g.get("listed", []) if d.get("action") == "interpolated"
-            and d["length_s"] > g.get("max_gap_s", float("inf")) + 1e-9]
-
-
-def auto_reading(rec, bridged: list):
-    """('change-point' or 'linear', why): the ``auto`` reading decided from the measured
-    samples alone, the ramps that --allow-long-gaps put into long gaps left out (they change
-    every sample and would otherwise switch a staircase record to linear)."""
-    import numpy as np
-
-    from ..data.records import interp_reading, pooled_resolution_s
-    from ..data.segments import segments_of
-
-    pieces = []
-    for s in segments_of(rec):
-        keep = np.ones(s.n, bool)
-        for g in bridged:
-            i0 = _gap_index(s, g["start"])
-            if i0 is not None:
-                keep[max(i0, 0):max(i0 + int(round(g["length_s"] / s.interval_s)), 0)] = False
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.astype(int), [0]])))
-        pieces += [s.hz[a:b] for a, b in zip(edges[::2], edges[1::2])]
-    eff = pooled_resolution_s(pieces, rec.interval_s)
-    _, cp, why = interp_reading("auto", eff, rec.interval_s)
-    return ("change-point" if cp else "linear"), (
-        why[:-1] + f"; decided on the measured samples, the {len(bridged)} long gap(s) "
-        "interpolated by --allow-long-gaps left out)")
-
-
-def _gap_index(seg, start: str):
-    """Sample index of a gap start given as the report writes it (a timestamp, or 'X s')."""
-    try:
-        if start.endswith(" s") and seg.start is None:
-            return int(round(float(start[:-2]) / seg.interval_s))
-        import pandas as pd
-
-        return int(round((pd.Timestamp(start) - seg.start).total_seconds() / seg.interval_s))
-    except (ValueError, TypeError):
-        return None
-
-
-def numerics_info(numerics, info) -> dict:
-    """Numerics as printed: ``input_interp`` names what the input got (change-point, linear,
-    hold), ``scan_interp`` what the scan did between the (possibly re-interpolated) samples."""
-    d = numerics.as_dict()
-    d["scan_interp"] = d["input_interp"]
-    d["input_interp"] = info["input_interp_used"].split(" ")[0]
-    return d
-
-
-def prepared_input(args, rec):
-    """(df [pu], numerics, data summary) for a record and the numerics options."""
-    df, scan_interp, info = scan_input(args, rec)
-    ms = getattr(args, "min_segment", 0.0)
-    if not is_segmented(rec) and info["duration_s"] < ms:
-        raise CLIError(f"the record spans only {info['duration_s']:g} s ({info['samples']} "
-                       f"samples), shorter than --min-segment {ms:g} s: give a longer record "
-                       "(--data, --start/--end) or a smaller --min-segment")
-    return df, numerics_from(args, scan_interp), info
+def say(args, line: str) -> None:
+    """One line on stderr (what a long run is about to do), unless --json prints to stdout
+    only and no progress was asked for."""
+    if getattr(args, "progress", False) or not getattr(args, "json", False):
+        print(line, file=sys.stderr)
 
 
 def emit(args, result: dict, text: Optional[str] = None) -> None:
@@ -300,7 +218,7 @@ FREQUENCY_FLAGS = dict(
     long_gaps=_long_gaps_flag, start="--start", end="--end", order="--order",
     duplicates="--duplicates", format="--format", resample="--resample",
     spike_band_hz="--spike-band", dayfirst=lambda v: "--dayfirst", date_format="--date-format",
-    days="--days")
+    days="--days", min_segment_s="--min-segment", interp="--input-interp")
 """The command-line flag of each argument of :func:`govjax.data.readers.read_frequency` (a
 callable: the words for the argument's value)."""
 GVO_FLAGS = dict(
@@ -411,6 +329,27 @@ def add_gvo_options(p: argparse.ArgumentParser):
     return g
 
 
+def add_alignment_options(g) -> None:
+    """How a measured GVO is put beside the simulation (``gvo --data``, ``calibrate``)."""
+    g.add_argument("--settle", type=float, default=D.FIT_SETTLE_S, metavar="S",
+                   help="settling time left out: the simulation starts S s before the GVO when "
+                        "the frequency covers it, and its first S s are not compared "
+                        f"(default {D.FIT_SETTLE_S:g})")
+    g.add_argument("--jump", type=float, default=D.FIT_JUMP_PU, metavar="PU",
+                   help="a GVO step larger than this in one output step is a setpoint change: "
+                        f"a new offset from there (default {D.FIT_JUMP_PU:g} pu)")
+
+
+def check_alignment_options(args) -> None:
+    """--settle >= 0 s and --jump > 0 pu, named before any reading or simulating."""
+    if not (math.isfinite(args.settle) and args.settle >= 0):
+        raise CLIError(f"--settle {args.settle:g} must be >= 0 s (the settling time left out; "
+                       f"default {D.FIT_SETTLE_S:g})")
+    if not (math.isfinite(args.jump) and args.jump > 0):
+        raise CLIError(f"--jump {args.jump:g} must be > 0 pu (a setpoint change is a GVO step "
+                       f"larger than it; default {D.FIT_JUMP_PU:g})")
+
+
 IMAGE_SUFFIXES = (".png", ".svg", ".pdf", ".jpg", ".jpeg")
 
 
@@ -477,29 +416,3 @@ def check_outputs(args, files=None, images=None, dirs=None) -> None:
                            + " from an earlier run: pass --force to overwrite, or choose "
                              "another folder")
         _check_parent(flag, os.path.join(folder, "x"), create=True)
-
-
-MEASURED_READING = ("measured_mean_offset_hz and measured_std_hz are the input as the "
-                    "simulation reads it ({reading}), taken at the input samples; data "
-                    "inspect's std_hz is that of the cleaned samples themselves")
-
-
-def result_extras(res: dict, mode: str, info: Optional[dict] = None) -> dict:
-    """Keys every simulated result adds to its indicators: ``freq_mean_hz`` and
-    ``measured_mean_hz`` (the means themselves; ``freq_mean_offset_hz`` is 50 - mean), in
-    exact mode ``movements`` as the integer it is, and with the data summary ``info`` what the
-    measured statistics are and the input reading of every segment."""
-    out = {}
-    if info is not None:
-        out["measured_reading"] = MEASURED_READING.format(reading=info["input_interp_used"])
-        for seg in res.get("segments", {}).get("per_segment", []):
-            seg["input_interp"] = info["input_interp_used"]
-            if mode == "exact" and seg.get("movements") is not None:
-                seg["movements"] = int(round(float(seg["movements"])))
-    for mean, off in (("freq_mean_hz", "freq_mean_offset_hz"),
-                      ("measured_mean_hz", "measured_mean_offset_hz")):
-        if res.get(off) is not None:
-            out[mean] = 50.0 - float(res[off])
-    if mode == "exact" and res.get("movements") is not None:
-        out["movements"] = int(round(float(res["movements"])))
-    return out

@@ -7,9 +7,8 @@ import shlex
 
 from .. import defaults as D
 from .stability import check_linear, check_tables
-from .options import CLIError
-from .options import (add_data_options, add_force_option, add_plant_options, check_outputs, emit,
-                      load_record, plant_from)
+from .options import (CLIError, add_data_options, add_force_option, add_plant_options,
+                      check_outputs, emit, study_from)
 
 
 def command_line(parser: argparse.ArgumentParser, args) -> str:
@@ -34,14 +33,12 @@ def run(args):
     from ..report.page import build_report
 
     check_outputs(args, dirs={"--out": (args.out, _written(args.out, args.format_out))})
-    plant = plant_from(args)
-    check_linear(plant.settings, plant, 0.01, "the plant's settings in service")
-    check_tables((3, 4), plant, 0.01)      # the report simulates every row of both tables
-    rec = load_record(args)
-    period_note = check_front_period(args.pareto, rec) if args.pareto else None
-    res = build_report(rec, args.out, fmt=args.format_out, quick=args.quick,
-                       progress=args.progress, interp=args.input_interp, pareto=args.pareto,
-                       plant=plant, recommend=not args.no_tune,
+    study = study_from(args)
+    check_linear(study, study.plant.settings, "the plant's settings in service")
+    check_tables((3, 4), study)      # the report simulates every row of both tables
+    period_note = check_front_period(args.pareto, study) if args.pareto else None
+    res = build_report(study, args.out, fmt=args.format_out, quick=args.quick,
+                       progress=args.progress, pareto=args.pareto, recommend=not args.no_tune,
                        command=command_line(args.report_parser, args))
     if period_note:
         res["pareto_period"] = period_note
@@ -77,48 +74,37 @@ def _period(info: dict) -> str:
             if info.get("duration_s") is not None else str(info.get("source")))
 
 
-def check_front_period(path: str, rec) -> str:
+def check_front_period(path: str, study) -> str:
     """The front of ``govjax pareto --json`` must have been computed on the record of this
     report (same start and length); a front that does not say (hand-made) is used and said so."""
-    import json
-
-    from .options import record_info
+    from ..analysis.pareto import read_front
 
     try:
-        with open(path) as fh:
-            front = json.load(fh)
-    except OSError as e:
-        raise CLIError(f"--pareto {path}: cannot read it ({e.strerror}): give the JSON file "
-                       "that govjax pareto --json FILE wrote") from None
-    except ValueError:
-        raise CLIError(f"--pareto {path}: not a JSON file: give the file that govjax pareto "
-                       "--json FILE wrote") from None
-    data = front.get("data") if isinstance(front, dict) else None
-    if not isinstance(data, dict):
-        _check_points(path, front)
+        front = read_front(path, require_points=False)
+    except ValueError as e:
+        raise CLIError(f"--pareto {e}") from None
+    data = front.get("data")
+    if data is None:
+        _has_points(path)
         return "the front's file does not say on which period it was computed (not checked)"
-    here = record_info(rec)
+    here = study.summary()
     same = (data.get("start") == here["start"]
             and abs(float(data.get("duration_s") or -1) - float(here["duration_s"])) <= 1.0)
     if not same:
         raise CLIError(f"--pareto {path} was computed on {_period(data)}, but this report is on "
                        f"{_period(here)}: run govjax pareto on the same --data and "
                        "--start/--end, or leave --pareto out (the report then computes its own)")
-    _check_points(path, front)
+    _has_points(path)
     return f"computed on the same period ({_period(here)})"
 
 
-def _check_points(path: str, front) -> None:
-    """A front holds a point with a number for ``distance_pu`` and ``freq_std_hz``
-    (a dict with ``points`` or ``front``, or a list of points), else it is refused."""
-    pts = front.get("points", front.get("front")) if isinstance(front, dict) else front
-    ok = isinstance(pts, list) and any(
-        isinstance(q, dict) and all(isinstance(q.get(k), (int, float)) and not isinstance(
-            q.get(k), bool) for k in ("distance_pu", "freq_std_hz")) for q in pts)
-    if not ok:
-        raise CLIError(f"--pareto {path}: holds no front (a list of points, each with "
-                       "distance_pu and freq_std_hz): give the file that govjax pareto --json "
-                       "FILE wrote")
+def _has_points(path: str) -> None:
+    from ..analysis.pareto import read_front
+
+    try:
+        read_front(path)
+    except ValueError as e:
+        raise CLIError(f"--pareto {e}") from None
 
 
 def _written(folder: str, fmt: str) -> list:

@@ -7,17 +7,16 @@ import os
 import sys
 
 from .._json import jsonable
-from .stability import unstable_rows
+from .. import defaults as D
 from .options import (add_data_options, add_force_option, add_numerics_options, add_plant_options,
-                      check_outputs, emit, load_record, numerics_from, numerics_info, plant_from,
-                      prepared_input)
+                      check_outputs, emit, study_from)
 
 
 def register(sub, common) -> None:
     p = sub.add_parser("reproduce", help="the paper's Table 3 or 4 side by side with the paper")
     p.add_argument("--table", type=int, choices=[3, 4], required=True)
     p.add_argument("--out", metavar="DIR", help="write tableN.md, tableN.json and tableN.png here")
-    add_data_options(p), add_numerics_options(p, threshold=1e-4), common(p)
+    add_data_options(p), add_numerics_options(p, threshold=D.PAPER_THRESHOLD_PU), common(p)
     add_plant_options(p), add_force_option(p)
     p.set_defaults(func=run)
 
@@ -30,22 +29,16 @@ def run(args):
 
     check_outputs(args, dirs={"--out": (args.out, [f"table{args.table}{x}"
                                                    for x in (".md", ".json", ".png")])})
-    plant = plant_from(args)
-    unstable = unstable_rows(args.table, plant, numerics_from(args, "linear").dt)
+    study = study_from(args)
+    unstable = reproduce.unstable_rows(args.table, study)
     for u in unstable:        # simulated all the same (the table is the paper's), but said
         print(f"govjax reproduce: warning: {u['message']}; its row is marked 'stable': false",
               file=sys.stderr)
-    rec = load_record(args)
-    df, numerics, info = prepared_input(args, rec)
-    res = reproduce.reproduce_table(args.table, df, interval_s=rec.interval_s, numerics=numerics,
-                                    progress=args.progress, min_segment_s=args.min_segment,
-                                    plant=plant)
-    for r in res["rows"]:
-        r["stable"] = not any(u["row"] == r.get("label") for u in unstable)
+    res = reproduce.reproduce_table(args.table, study, progress=args.progress,
+                                    unstable=[u["row"] for u in unstable])
     res["unstable_rows"] = unstable
-    res["data"] = info
-    res["plant"] = plant_dict(plant)
-    res["numerics"] = numerics_info(numerics, info)
+    res["data"] = study.summary()
+    res["plant"] = plant_dict(study.plant)
     md = markdown(res)
     if args.out:
         os.makedirs(args.out, exist_ok=True)
@@ -56,7 +49,8 @@ def run(args):
             json.dump(jsonable(res), fh, indent=2)
         from ..report.text import period_text
 
-        table_chart(res, stem + ".png", period=period_text(rec.start, rec.duration_s))
+        table_chart(res, stem + ".png", period=period_text(study.record.start,
+                                                            study.duration_s))
         res["files"] = [stem + ".md", stem + ".json", stem + ".png"]
     emit(args, res, md + (f"\nwrote {', '.join(res['files'])}" if args.out else ""))
     return res

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 from .. import defaults as D
-from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
-                      is_segmented, load_record, numerics_from, numerics_info, prepared_input,
-                      settings_from)
-from .options import add_plant_options, plant_from, result_extras
+from .options import (CLIError, add_data_options, add_numerics_options, add_plant_options,
+                      add_settings_options, emit, plant_from, settings_from, study_from)
 from .stability import check_linear, check_result
 
 
@@ -75,70 +73,48 @@ def _wear_text(wear: dict) -> str:
 
 
 def run(args):
-    from ..sim import drivers as simulator
-    from ..paper.reproduce import settings_dict
-    from ..model.plant import plant_dict, simulation_kwargs
-
     plant = plant_from(args)
     p = settings_from(args, plant)
     if args.grad and args.mode != "smooth":
         raise CLIError("--grad needs --mode smooth (exact mode is not differentiable)")
     check_temperature(args)
     wear = wear_from(args)
-    stability = check_linear(p, plant, numerics_from(args, "linear").dt)
-    rec = load_record(args)
-    if wear is not None and is_segmented(rec):
-        raise CLIError("--wear needs one uninterrupted record, but long gaps split this one "
-                       f"into {len(rec.segments)} segments: choose one with --start/--end")
-    df, numerics, info = prepared_input(args, rec)
-    if is_segmented(rec):
-        from ..sim.segments import simulate_segments
-
-        if args.grad:
-            raise CLIError("--grad needs one uninterrupted record, but long gaps split this one "
-                           f"into {len(rec.segments)} segments: choose one with --start/--end")
-        sr = simulate_segments(rec, p, numerics=numerics, inputs=(df, numerics.input_interp),
-                               min_segment_s=args.min_segment, mode=args.mode,
-                               temperature=args.temperature, progress=args.progress,
-                               **simulation_kwargs(plant))
-        r = sr.total
-        res = sr.as_dict()
-    else:
-        r = simulator.simulate(df, p, interval_s=rec.interval_s, numerics=numerics,
-                               mode=args.mode, temperature=args.temperature,
-                               progress=args.progress, wear=wear or False,
-                               **simulation_kwargs(plant))
-        res = simulator.result_dict(r)
+    study = study_from(args, plant=plant)
+    stability = check_linear(study, p)
+    if (wear is not None or args.grad) and len(study.simulated) > 1:
+        raise CLIError(f"{'--wear' if wear is not None else '--grad'} needs one uninterrupted "
+                       f"record, but long gaps split this one into {len(study.segments)} "
+                       "segments: choose one with --start/--end")
+    r = study.simulate(p, mode=args.mode, temperature=args.temperature, wear=wear,
+                       progress=args.progress)
+    res = study.result_dict(r, p)
     check_result(res)
-    res.update(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
-               mode=args.mode, stable=True, stability=stability)
-    res.update(result_extras(res, args.mode, info))
-    res["plant"] = plant_dict(plant)
+    res["stability"] = stability
     if args.mode == "smooth":
         res["temperature_pu"] = args.temperature
     if args.grad:
-        from ..sim import sensitivity
+        from ..sim.sensitivity import UNITS
 
-        g = sensitivity.gradients(df, p, interval_s=rec.interval_s, numerics=numerics,
-                                  temperature=args.temperature, method=args.grad_method,
-                                  wrt=_wrt(args.wrt, sensitivity.UNITS),
-                                  **simulation_kwargs(plant))
+        g = study.gradients(p, temperature=args.temperature, method=args.grad_method,
+                            wrt=_wrt(args.wrt, UNITS))
         res["grad"] = g["grad"]
         res["grad_units"] = g["units"]
         res["grad_method"] = g["method"]
+    info = res["data"]
+    nu = study.numerics
     text = (f"GV movement distance {r.distance_pu:.3f} strokes, {r.movements:.0f} movements "
-            f"(threshold {numerics.threshold} pu, GVO at {numerics.output_step} s)\n"
+            f"(threshold {nu.threshold} pu, GVO at {nu.output_step} s)\n"
             f"closed-loop frequency: 50 - mean {r.freq_mean_offset_hz:.4e} Hz, "
             f"std {r.freq_std_hz:.5f} Hz (measured, as simulated: "
             f"{r.measured_mean_offset_hz:.4e} Hz, {r.measured_std_hz:.5f} Hz); minutes outside "
             f"49.9-50.1 Hz {r.freq_minutes_outside_band:.1f} (measured "
             f"{r.measured_minutes_outside_band:.1f})\n"
-            f"over {r.duration_s:.0f} s of {info['source']}; dt {numerics.dt} s, input "
+            f"over {r.duration_s:.0f} s of {info['source']}; dt {nu.dt} s, input "
             f"{info['input_interp_used']}; {args.mode} mode"
             + (f"\ninput resampled {info['resampled']}" if info.get("resampled") else "")
-            + (f"\n{res['segments']['simulated']} segments simulated separately from steady "
-               f"state and summed ({res['segments']['skipped']} shorter than "
-               f"{args.min_segment:g} s left out)" if "segments" in res else ""))
+            + (f"\n{res['segments']['simulated']} segments simulated separately, each from "
+               f"the steady state at its first sample, and summed ({res['segments']['skipped']} "
+               f"shorter than {args.min_segment:g} s left out)" if "segments" in res else ""))
     if "wear" in res:
         text += "\n" + _wear_text(res["wear"])
     if args.grad:

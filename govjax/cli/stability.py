@@ -1,7 +1,7 @@
-"""The stability check of the commands that simulate settings the user gave: the linearised
-discretised closed loop before running (``model.linear``), and divergence of the indicators
-after. An unstable setting ends the command with exit status 3, one line on stderr and, with
---json, ``{"stable": false, "slowest_mode": ...}`` on stdout."""
+"""The stability check of the commands that simulate settings the user gave: the study's
+linearised discretised closed loop before running (``Study.require_stable``), and divergence of
+the indicators after. An unstable setting ends the command with exit status 3, one line on
+stderr and, with --json, ``{"stable": false, "slowest_mode": ...}`` on stdout."""
 
 from __future__ import annotations
 
@@ -13,37 +13,22 @@ DIVERGED_HZ = 1.0
 """A closed-loop frequency std or mean offset above this [Hz] means the simulated grid left any
 operating range (the spike band is +-2.5 Hz; measured Nordic std is ~0.05 Hz): diverged."""
 
-
-def _mode_text(m: dict) -> str:
-    osc = f", period {m['period_s']:.1f} s" if m.get("period_s") else ""
-    if not m["growth_rate_per_s"] > 0:
-        return f"its {m['loop']} has a mode that does not decay (marginally stable{osc})"
-    return (f"its {m['loop']} has a mode growing at {m['growth_rate_per_s']:.3g} 1/s "
-            f"(doubling every {math.log(2) / m['growth_rate_per_s']:.3g} s{osc})")
-
-
 FIX_SETTINGS = ("choose settings whose loop settles (e.g. the default kp 1, ki 0.4167; govjax "
                 "fcr shows a setting's stability margins)")
 
 
-def check_linear(p, plant, dt: float, what: str = "the settings", fix: str = FIX_SETTINGS) -> dict:
-    """The linear stability of ``p`` on ``plant`` at step ``dt``: a dict for the result
-    (``stable``, ``slowest_mode``); raises UnstableError (its message ending in ``fix``) when
-    a mode grows."""
-    from ..model.governor import validate_settings
-    from ..model.linear import least_damped_mode
-    from ..paper.reproduce import settings_dict
+def check_linear(study, p, what: str = "the settings", fix: str = FIX_SETTINGS) -> dict:
+    """The linear stability of ``p`` on the study's plant at its step: a dict for the result
+    (``stable``, ``slowest_mode``, ...); raises UnstableError (its message ending in ``fix``)
+    when a mode grows."""
+    from ..sim.study import UnstableSettings
 
-    validate_settings(p, plant.actuator)     # NaN, bp 0 ... named before any linearisation
-    m = least_damped_mode(p, dt, plant.actuator, plant.grid)
-    info = dict(stable=bool(m["growth_rate_per_s"] < 0), slowest_mode=m,
-                linearisation=f"one step at dt {dt:g} s, backlash and dead zones at zero width")
-    if not info["stable"]:
-        raise UnstableError(
-            f"{what} (kp {p.kp:g}, ki {p.ki:g}, bp {p.bp:g}) are unstable: {_mode_text(m)}; "
-            + fix,
-            dict(info, settings=settings_dict(p)))
-    return info
+    try:
+        return study.require_stable(p, what)
+    except UnstableSettings as e:
+        raise UnstableError(f"{e}; {fix}",
+                            dict(e.stability, settings={k: float(v) for k, v in
+                                                        p._asdict().items()})) from None
 
 
 def check_result(res: dict, what: str = "the settings") -> None:
@@ -64,35 +49,13 @@ def check_result(res: dict, what: str = "the settings") -> None:
             dict(stable=False, diverged=why))
 
 
-
-TABLE_FIX = ("the paper's settings are fixed, so check the plant's constants (--plant file, --ty, "
-             "--td, --grid-m ...): on the paper's plant every row is stable")
-
-
-def check_tables(tables, plant, dt: float) -> None:
-    """:func:`check_linear` for every row of the paper's Tables ``tables`` on ``plant`` at step
-    ``dt`` (the settings that ``govjax report`` simulates): the first unstable row ends the
-    command, named with its table."""
-    from ..paper import TABLES
+def check_tables(tables, study) -> None:
+    """The first row of the paper's Tables ``tables`` whose closed loop is unstable on the
+    study's plant (what ``govjax report`` simulates) ends the command, named with its table."""
+    from ..paper.reproduce import unstable_rows
 
     for t in tables:
-        for row in TABLES[t]:
-            check_linear(row.settings, plant, dt, f"the settings of Table {t}'s row "
-                         f"{row.label!r}", TABLE_FIX)
-
-
-def unstable_rows(table: int, plant, dt: float) -> list:
-    """The rows of the paper's Table ``table`` whose closed loop is unstable on ``plant`` at
-    step ``dt`` (what ``govjax reproduce`` marks and warns about): each a dict with ``row``,
-    ``slowest_mode`` and ``message``."""
-    from ..paper import TABLES
-
-    out = []
-    for row in TABLES[table]:
-        try:
-            check_linear(row.settings, plant, dt, f"the settings of Table {table}'s row "
-                         f"{row.label!r}", TABLE_FIX)
-        except UnstableError as e:
-            out.append(dict(row=row.label, slowest_mode=e.result["slowest_mode"],
-                            message=str(e)))
-    return out
+        bad = unstable_rows(t, study)
+        if bad:
+            raise UnstableError(bad[0]["message"], dict(stable=False,
+                                                        slowest_mode=bad[0]["slowest_mode"]))

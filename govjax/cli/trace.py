@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from .options import (CLIError, add_data_options, add_numerics_options, add_settings_options, emit,
-                      is_segmented, load_record, numerics_info, prepared_input, settings_from)
-from .options import add_force_option, add_plant_options, check_outputs, plant_from
+from .options import (CLIError, add_data_options, add_force_option, add_numerics_options,
+                      add_plant_options, add_settings_options, check_outputs, emit, plant_from,
+                      settings_from, study_from)
 from .stability import check_linear, check_result
 
 
@@ -23,83 +23,63 @@ def register(sub, common) -> None:
 
 
 def run(args):
-    import numpy as np
-
+    from ..model.plant import plant_dict
     from ..report import figures as plots
-    from ..sim import drivers as simulator
-    from ..paper.reproduce import settings_dict
-    from ..model.plant import plant_dict, simulation_kwargs
     from ..report.text import period_text, settings_text
 
     check_outputs(args, files={"--csv": args.csv}, images={"--out": args.out})
     if not (abs(args.at) < float("inf")):
         raise CLIError(f"--at {args.at}: give the window's start in seconds from the record's "
                        "start (e.g. --at 3600)")
-    rec = full = load_record(args)
-    at = args.at
-    if is_segmented(rec):
-        rec, at, why = segment_at(rec, args.at, args.duration or rec.interval_s)
-    df, numerics, info = prepared_input(args, rec)
-    if is_segmented(full):
-        info["segment_used"] = why
     plant = plant_from(args)
     p = settings_from(args, plant)
-    args.duration = window_length(args, at, rec)
-    stability = check_linear(p, plant, numerics.dt)
-    tr = simulator.trace(df, p, start_s=at, duration_s=args.duration,
-                         interval_s=rec.interval_s, numerics=numerics, **simulation_kwargs(plant))
-    res = dict(settings=settings_dict(p), numerics=numerics_info(numerics, info), data=info,
-               window=dict(start_s=args.at, duration_s=args.duration),
-               plant=plant_dict(plant), stable=True, stability=stability)
-    check_result({"freq_std_hz": float(np.std(tr["f_cl_hz"])) if np.all(np.isfinite(
-        tr["f_cl_hz"])) else float("nan")})
+    study = study_from(args, plant=plant)
+    duration = window_length(args, study)
+    stability = check_linear(study, p)
+    tr = study.trace(p, start_s=args.at, duration_s=duration)
+    info = study.summary()
+    if study.segmented:
+        seg = tr["segment"]
+        info["segment_used"] = (f"segment from {seg['start']} ({seg['duration_s']:g} s) of "
+                                f"{len(study.segments)}; simulated from its first sample")
+    res = dict(settings={k: float(v) for k, v in p._asdict().items()},
+               numerics=study.numerics_info(), data=info,
+               window=dict(start_s=args.at, duration_s=duration),
+               plant=plant_dict(plant), stable=True,
+               stability=stability, freq_std_hz=tr["freq_std_hz"])
+    check_result(res)
     if args.out:
-        import datetime as dt
-
-        t0 = None if rec.start is None else rec.start + dt.timedelta(seconds=float(at))
-        plots.trace(tr, args.out, start=rec.start,
+        plots.trace(tr, args.out, start=study.record.start,
                     title=f"{info['source']}; {settings_text(p)}\ndata: "
-                          f"{period_text(t0, args.duration)}")
+                          f"{period_text(tr['start'], duration)}")
         res["files"] = [args.out]
     if args.csv:
-        import pandas as pd
-
-        pd.DataFrame(tr).to_csv(args.csv, index=False)
+        plots.write_csv(tr, args.csv)
         res.setdefault("files", []).append(args.csv)
-    emit(args, res, f"traced {args.duration:.0f} s from {args.at:.0f} s"
+    del res["freq_std_hz"]
+    emit(args, res, f"traced {duration:.0f} s from {args.at:.0f} s"
          + (f"; wrote {', '.join(res.get('files', []))}" if res.get("files") else ""))
     return res
 
 
-def window_length(args, at_s: float, rec) -> float:
+def window_length(args, study) -> float:
     """--duration, checked against the record (which spans (n - 1) intervals from its first
-    sample to its last): without --duration, 3600 s or up to the record's end."""
-    span = (rec.n - 1) * rec.interval_s
-    if not (at_s >= 0 and at_s < span):
+    sample to its last, gaps counted): without --duration, 3600 s or up to the record's end."""
+    rec = study.record
+    span = study.summary()["duration_s"] if not study.segmented else (
+        (rec.segments[-1].start - rec.segments[0].start).total_seconds()
+        + rec.segments[-1].duration_s if rec.start is not None else study.duration_s)
+    iv = rec.interval_s
+    if not (args.at >= 0 and args.at < span):
         raise CLIError(f"--at {args.at:g} s: the record spans 0 to {span:g} s ({rec.n} samples "
-                       f"every {rec.interval_s:g} s): choose --at from 0 to below {span:g}")
+                       f"every {iv:g} s): choose --at from 0 to below {span:g}")
     if args.duration is None:
-        return min(3600.0, span - at_s)
-    if not (args.duration >= rec.interval_s):
+        return min(3600.0, span - args.at)
+    if not (args.duration >= iv):
         raise CLIError(f"--duration {args.duration:g}: give at least one sample interval "
-                       f"({rec.interval_s:g} s)")
-    if at_s + args.duration > span + 1e-9:
+                       f"({iv:g} s)")
+    if args.at + args.duration > span + 1e-9:
         raise CLIError(f"the window --at {args.at:g} s + --duration {args.duration:g} s ends "
                        f"after the record, which spans 0 to {span:g} s ({rec.n} samples every "
-                       f"{rec.interval_s:g} s): choose --duration {span - at_s:g} or less")
+                       f"{iv:g} s): choose --duration {span - args.at:g} or less")
     return float(args.duration)
-
-
-def segment_at(rec, at_s: float, duration_s: float):
-    """(segment, window start within it [s], why) for a window [at_s, at_s + duration_s)
-    given in seconds from the start of a segmented record (gaps counted)."""
-    t0 = rec.start
-    for s in rec.segments:
-        off = 0.0 if t0 is None else (s.start - t0).total_seconds()
-        if off <= at_s and at_s + duration_s <= off + (s.n - 1) * s.interval_s:
-            return s, at_s - off, (f"segment from {s.start} ({s.duration_s:g} s) of "
-                                   f"{len(rec.segments)}; simulated from its start")
-    raise CLIError(f"the window {at_s:g} s + {duration_s:g} s does not lie inside one segment of "
-                   "this record (long gaps split it: "
-                   + ", ".join(f"{s.start} {s.duration_s:g} s" for s in rec.segments[:6])
-                   + "): choose --at/--duration inside one")

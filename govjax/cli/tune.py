@@ -50,39 +50,23 @@ def add_wear_objective_options(g) -> None:
                         "exact results; default: no bound)")
 
 
-STEPS_PER_S = 1e7
-"""Integration steps per second that the estimates of ``tune`` and ``pareto`` assume (one
-setting's scan on a CPU core, measured here at ~1e7 steps/s at dt 0.01 s: a day in a second)."""
 MAX_HOURS = 3.0
 """A run estimated to take longer than this is refused (with the estimate and the fix)."""
-EXACT_RUNS = 4
-"""Exact simulations of the whole record besides the optimisation (start, tuned, hold-out)."""
 
 
-def tuning_cost(args, n_samples: int, interval_s: float, members: int, exact_runs: int) -> dict:
-    """The cost of a tuning before running it (``tune``: one member; ``pareto``: a member per
-    front point): the proxy's steps (every member, every iteration, value and gradient ~3
-    passes) and ``exact_runs`` exact simulations of the whole record, in integration steps, and
-    the time at ``STEPS_PER_S``."""
-    record_s = max(n_samples - 1, 1) * interval_s
-    days = None if str(args.proxy_days).lower() == "all" else float(args.proxy_days)
-    proxy_s = record_s if days is None else min(record_s, days * 86400.0)
-    steps = (3.0 * members * args.iterations * proxy_s / args.proxy_dt
-             + exact_runs * record_s / args.dt)
-    return dict(exact_simulations=exact_runs, steps=steps,
-                hours=steps / STEPS_PER_S / 3600.0)
+def check_cost(estimate: dict, study, what: str, fix: str) -> dict:
+    """Refuse a tuning whose estimate (``cost.estimated_full_simulation_equivalents``, made by
+    the counter the run charges) is above ``MAX_HOURS`` at ``sim.cost.STEPS_PER_S``; returns
+    the estimate with its hours."""
+    from ..sim.cost import hours_of
 
-
-def check_tune_cost(args, n_samples: int, interval_s: float) -> None:
-    """Refuse a tuning that would run for hours (:func:`tuning_cost`)."""
-    est = tuning_cost(args, n_samples, interval_s, 1, EXACT_RUNS)
-    steps, hours = est["steps"], est["hours"]
+    fse = estimate["full_simulation_equivalents"]
+    hours = hours_of(fse, study.n_steps)
     if hours > MAX_HOURS:
-        raise cli.CLIError(f"--iterations {args.iterations}: the tuning would take about "
-                           f"{hours:.3g} h ({steps:.3g} integration steps at ~{STEPS_PER_S:.0e} "
-                           f"steps/s), above the {MAX_HOURS:g} h this command allows: give fewer "
-                           "--iterations (default 40), a smaller --proxy-days or a shorter "
-                           "period (--start/--end)")
+        raise cli.CLIError(f"{what}: the tuning would take about {hours:.3g} h ({fse:.3g} full "
+                           f"simulations of {study.n_steps:.3g} integration steps), above the "
+                           f"{MAX_HOURS:g} h this command allows: {fix}")
+    return dict(estimate, hours=hours)
 
 
 def objective_from(args):
@@ -106,26 +90,21 @@ def proxy_from(args):
     return Proxy(dt=args.proxy_dt, days=days)
 
 
-def problem_from_args(args, df, interval_s: float, numerics):
+def problem_from_args(args, study):
     """The (Problem, start settings) that ``govjax tune`` and ``govjax pareto`` share: the
-    settings options are the start and the untuned values; --params, --bounds, the constraints,
-    the proxy and the amount weight as given."""
+    settings options are the start and the untuned values; --params, --bounds, the
+    constraints, the proxy, the amount weight and the objective as given."""
     from ..analysis.tuning import Constraints, Problem, Space, parse_bounds, parse_params
-    from ..model import governor as gv
-    from ..model.plant import simulation_kwargs
 
-    plant = cli.plant_from(args)
-    start = cli.settings_from(args, plant)
-    gv.validate_settings(start, plant.actuator)
-    check_linear(start, plant, numerics.dt, "the start settings")
+    start = cli.settings_from(args, study.plant)
+    check_linear(study, start, "the start settings")
     space = Space.make(parse_params(args.params), parse_bounds(args.bounds), base=start)
     space.check_start(start)
-    problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
+    problem = Problem(study, space=space,
                       constraints=Constraints(args.max_response_time, args.fcr,
                                               max_minutes_outside=args.max_minutes_outside),
                       proxy=proxy_from(args), amount_weight=args.amount_weight,
-                      progress=args.progress, objective=objective_from(args),
-                      **simulation_kwargs(plant))
+                      progress=args.progress, objective=objective_from(args))
     return problem, start
 
 
@@ -183,27 +162,24 @@ def register(subparsers, common=None):
 
 
 def run(args) -> dict:
-    from ..analysis.tuning import split_holdout, tune
-    from ..model.plant import plant_dict
+    from ..analysis.tuning import split_holdout, tune, tune_cost
     from ..report.text import format_tune
 
-    rec = cli.load_record(args)
-    proxy_from(args)                       # --proxy-days/--proxy-dt named before the estimate
-    check_tune_cost(args, rec.n, rec.interval_s)
-    tune_rec, hold_rec = split_holdout(rec, args.holdout_days)
-    df, numerics, info = cli.prepared_input(args, tune_rec)
-    hold_df = None
-    if hold_rec is not None:
-        hold_df, _, hold_info = cli.scan_input(args, hold_rec)
-    problem, start = problem_from_args(args, df, tune_rec.interval_s, numerics)
-    res = tune(df, interval_s=tune_rec.interval_s, numerics=numerics,
-               max_freq_std=args.max_freq_std, max_distance=args.max_distance,
-               iterations=args.iterations, holdout=hold_df, problem=problem,
-               progress=args.progress, start=start)
-    res["numerics"] = cli.numerics_info(numerics, info)
-    res["data"] = info
-    res["plant"] = plant_dict(cli.plant_from(args))
-    if hold_rec is not None:
-        res["holdout"]["data"] = hold_info
+    proxy_from(args)                       # --proxy-days/--proxy-dt named before reading
+    study, hold = split_holdout(cli.study_from(args), args.holdout_days)
+    problem, start = problem_from_args(args, study)
+    est = tune_cost(problem, iterations=args.iterations, start=start, holdout=hold)
+    est = check_cost(est, study, f"--iterations {args.iterations}",
+                     "give fewer --iterations (default 40), a smaller --proxy-days or a "
+                     "shorter period (--start/--end)")
+    cli.say(args, f"tune: about {est['full_simulation_equivalents']:.3g} full simulations "
+                  f"(~{est['hours'] * 3600:.0f} s at the estimate's speed)")
+    res = tune(problem, max_freq_std=args.max_freq_std, max_distance=args.max_distance,
+               iterations=args.iterations, holdout=hold, start=start)
+    res["numerics"] = study.numerics_info()
+    res["data"] = study.summary()
+    res["plant"] = cli.plant_dict(study.plant)
+    if hold is not None:
+        res["holdout"]["data"] = hold.summary()
     cli.emit(args, res, format_tune(res))
     return res

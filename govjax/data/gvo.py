@@ -20,7 +20,7 @@ import pandas as pd
 
 from .._json import jsonable
 from .readers import header_names, read_series
-from .records import DataError
+from .records import DataError, UniformSeries, _check_interval, _checked_samples, utc
 from .units import Quantity
 from ..defaults import GVO_UNITS
 
@@ -32,9 +32,11 @@ GVO_NAMES = ("gvo", "guide_vane", "guidevane", "opening", "gv", "servo", "stroke
 
 # ============================================================================ the record
 @dataclass(frozen=True, eq=False)
-class GVORecord:
+class GVORecord(UniformSeries):
     """Guide-vane opening [pu of stroke] on a uniform grid: ``y`` (no NaN), one sample every
-    ``interval_s`` from ``start`` (UTC, or None); ``segments`` when long gaps split it."""
+    ``interval_s`` from ``start`` (UTC, or None); ``segments`` when long gaps split it.
+    ``duration_s`` (first to last sample), ``span_s``, ``end`` and ``time_s`` as every record
+    has them (:class:`~govjax.data.records.UniformSeries`)."""
 
     y: np.ndarray
     interval_s: float
@@ -44,28 +46,14 @@ class GVORecord:
     segments: tuple = ()
 
     def __post_init__(self):
-        y = np.array(self.y, np.float64).reshape(-1)
-        if y.size == 0 or not np.all(np.isfinite(y)):
-            raise DataError("a GVO record needs finite samples (NaN are gaps: read it with "
-                            "read_gvo)")
-        y.setflags(write=False)
-        object.__setattr__(self, "y", y)
+        object.__setattr__(self, "y", _checked_samples(
+            self.y, "GVO record", "NaN are gaps: read it with read_gvo"))
+        object.__setattr__(self, "interval_s", _check_interval(self.interval_s))
+        if self.start is not None:
+            object.__setattr__(self, "start", utc(self.start))
 
-    @property
-    def n(self) -> int:
-        return int(self.y.size)
-
-    @property
-    def duration_s(self) -> float:
-        return self.n * self.interval_s
-
-    @property
-    def end(self):
-        return None if self.start is None else self.start + pd.Timedelta(
-            seconds=self.duration_s)
-
-    def time_s(self) -> np.ndarray:
-        return np.arange(self.n) * self.interval_s
+    def _values(self) -> np.ndarray:
+        return self.y
 
 
 def _detect_gvo(v: np.ndarray):

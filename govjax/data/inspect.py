@@ -43,7 +43,7 @@ def summary(rec) -> dict:
     except DataError:
         dom = None
     span = (segs[-1].end - segs[0].start).total_seconds() if segs[0].start is not None else \
-        (sum(s.duration_s for s in segs) + sum(g["length_s"] for g in r.get("gaps", {}).get(
+        (sum(s.span_s for s in segs) + sum(g["length_s"] for g in r.get("gaps", {}).get(
             "listed", []) if g.get("action") == "split"))
     unit = r.get("unit", {})
     out = dict(

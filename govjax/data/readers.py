@@ -29,7 +29,7 @@ in one of these layouts (``format=``):
 ``statnett``
     The layout of ``../shared/data``: ``time_utc`` (``YYYY-MM-DD HH:MM:SS``, UTC),
     ``frequency_hz`` (Hz), 1 s; values published ~10 s apart and held (see
-    :func:`govjax.data.input_for_scan`).
+    :func:`govjax.data.reading.decide`).
 ``csv`` / ``parquet``
     Generic: long (a time column and a value column) or wide (a time column and one column
     per site: choose with ``column=``). Times: ISO timestamps (with an offset, or naive =

@@ -6,9 +6,10 @@ simulator as a deviation ``df = (f - 50) / 50`` [pu] on a uniform grid.
 - :class:`FrequencyRecord` holds absolute frequency [Hz] on a uniform grid, with a ``report``
   of everything that was done to the data (JSON-serialisable); :class:`DataError` is every
   refusal of the data layer (it names the problem and the fix).
-- :func:`effective_resolution_s` and :func:`input_for_scan`: much published 1 s data is a
-  staircase sampled every ~10 s and held; ``change-point`` interpolation ramps between the
-  change points so that the governor does not see steps that the grid never made.
+- :func:`effective_resolution_s` and :func:`change_point_interpolate`: much published 1 s data
+  is a staircase sampled every ~10 s and held; ``change-point`` interpolation ramps between the
+  change points so that the governor does not see steps that the grid never made (which
+  reading a record gets is decided once, :mod:`govjax.data.reading`).
 - :func:`amplitude_spectrum`, :func:`dominant_period_s`, :func:`spectrum_peaks` (paper Fig. 9).
 
 Records are read by :mod:`govjax.data.readers`; the synthetic month is
@@ -40,8 +41,101 @@ class DataError(ValueError):
 
 
 # ============================================================================ the record
+class UniformSeries:
+    """What every uniformly sampled record has (frequency, GVO): ``n`` samples every
+    ``interval_s`` from ``start`` (UTC, or None when the times are only relative).
+
+    Two lengths, the same in every record, result and summary of govjax:
+
+    - ``duration_s``: from the first sample to the last, (n - 1) x interval_s: the time a
+      simulation covers (it runs over the n - 1 intervals between the samples);
+    - ``span_s``: from the first sample to the end of the last one's interval, n x
+      interval_s; ``end`` = start + span_s (an exclusive end, where the next sample would be).
+    """
+
+    def _values(self) -> np.ndarray:           # the samples; each record names its own
+        raise NotImplementedError
+
+    @property
+    def n(self) -> int:
+        """Number of samples."""
+        return int(self._values().size)
+
+    @property
+    def duration_s(self) -> float:
+        """From the first sample to the last [s]: (n - 1) x interval_s."""
+        return (self.n - 1) * self.interval_s
+
+    @property
+    def span_s(self) -> float:
+        """From the first sample to the end of the last one's interval [s]: n x interval_s."""
+        return self.n * self.interval_s
+
+    @property
+    def end(self) -> Optional[pd.Timestamp]:
+        """Time just after the last sample's interval (exclusive end), or None."""
+        if self.start is None:
+            return None
+        return self.start + pd.Timedelta(seconds=self.span_s)
+
+    def time_s(self) -> np.ndarray:
+        """Seconds from the start of each sample."""
+        return np.arange(self.n) * self.interval_s
+
+    def _index(self, t, what: str) -> int:
+        """First sample at or after t (a timestamp, naive = UTC, or seconds from the start)."""
+        sec = as_seconds(t)
+        if sec is None:
+            if self.start is None:
+                raise DataError(f"{what}={t!r} is a timestamp but the record has no start time: "
+                                "give seconds from the start instead")
+            ts = parse_bound(t, what)
+            sec = (ts - self.start).total_seconds()
+        return int(math.ceil(sec / self.interval_s - 1e-9))
+
+    def _slice_indices(self, start, end) -> tuple:
+        """(first sample, end sample, report entry) of [start, end) (see ``slice``)."""
+        i0 = 0 if start is None else self._index(start, "start")
+        i1 = self.n if end is None else self._index(end, "end")
+        if start is not None and end is not None and i1 <= i0:
+            raise DataError(f"start={start!r} is not before end={end!r}, so the slice holds no "
+                            "samples: give a start earlier than the end")
+        i0, i1 = max(0, i0), min(self.n, i1)
+        if i1 <= i0:
+            raise DataError(f"the slice start={start!r}, end={end!r} holds no samples of a record "
+                            f"of {self.span_s:g} s starting at {self.start}: choose a "
+                            "start before the end inside the record")
+        entry = dict(start=None if start is None else str(start),
+                     end=None if end is None else str(end), first_sample=i0, samples=i1 - i0)
+        return i0, i1, entry
+
+    def _sliced_start(self, i0: int):
+        return None if self.start is None else self.start + pd.Timedelta(
+            seconds=i0 * self.interval_s)
+
+
+def _checked_samples(x, what: str, fix: str) -> np.ndarray:
+    """The samples as a read-only 1-D float64 array, refused when empty or not finite."""
+    a = np.array(x, dtype=np.float64, copy=True).reshape(-1)
+    if a.size == 0:
+        raise DataError(f"a {what} needs at least one sample")
+    if not np.all(np.isfinite(a)):
+        bad = int(np.flatnonzero(~np.isfinite(a))[0])
+        raise DataError(f"the {what} has NaN/inf at sample {bad}: {fix}")
+    a.setflags(write=False)
+    return a
+
+
+def _check_interval(interval_s) -> float:
+    if isinstance(interval_s, bool) or not (isinstance(interval_s, (int, float, np.integer,
+                                                                    np.floating))
+                                             and interval_s > 0 and math.isfinite(interval_s)):
+        raise DataError(f"interval_s = {interval_s!r} must be a positive number of seconds")
+    return float(interval_s)
+
+
 @dataclass(frozen=True, eq=False)
-class FrequencyRecord:
+class FrequencyRecord(UniformSeries):
     """Absolute grid frequency on a uniform grid.
 
     ``hz``: float64 [Hz], no NaN, one sample every ``interval_s`` seconds starting at ``start``
@@ -56,20 +150,15 @@ class FrequencyRecord:
     report: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        hz = np.array(self.hz, dtype=np.float64, copy=True).reshape(-1)
-        if hz.size == 0:
-            raise DataError("a frequency record needs at least one sample")
-        if not np.all(np.isfinite(hz)):
-            bad = int(np.flatnonzero(~np.isfinite(hz))[0])
-            raise DataError(f"the record has NaN/inf at sample {bad}: interpolate gaps first "
-                            "(the readers do so up to max_gap_s)")
-        if not (self.interval_s > 0 and math.isfinite(self.interval_s)):
-            raise DataError(f"interval_s = {self.interval_s} must be a positive number of seconds")
-        hz.setflags(write=False)
-        object.__setattr__(self, "hz", hz)
-        object.__setattr__(self, "interval_s", float(self.interval_s))
+        object.__setattr__(self, "hz", _checked_samples(
+            self.hz, "frequency record", "interpolate gaps first (the readers do so up to "
+                                         "max_gap_s)"))
+        object.__setattr__(self, "interval_s", _check_interval(self.interval_s))
         if self.start is not None:
             object.__setattr__(self, "start", utc(self.start))
+
+    def _values(self) -> np.ndarray:
+        return self.hz
 
     @property
     def df(self) -> np.ndarray:
@@ -77,64 +166,38 @@ class FrequencyRecord:
         return (self.hz - F0) / F0
 
     @property
-    def n(self) -> int:
-        """Number of samples."""
-        return int(self.hz.size)
-
-    @property
-    def duration_s(self) -> float:
-        """Time covered [s]: n samples x interval (the scan runs over n - 1 intervals)."""
-        return self.n * self.interval_s
-
-    @property
-    def end(self) -> Optional[pd.Timestamp]:
-        """Time just after the last sample's interval (exclusive end), or None."""
-        if self.start is None:
-            return None
-        return self.start + pd.Timedelta(seconds=self.duration_s)
-
-    @property
     def segments(self) -> tuple:
         """The record as its own single segment (see :class:`govjax.data.segments.SegmentedRecord`
         for records split by long gaps)."""
         return (self,)
 
-    def time_s(self) -> np.ndarray:
-        """Seconds from the start of each sample."""
-        return np.arange(self.n) * self.interval_s
-
     def slice(self, start=None, end=None) -> "FrequencyRecord":
         """The samples in [start, end): timestamps, timestamp strings (naive = UTC), or
         seconds from the record's start (numbers or numeric strings)."""
-        i0 = 0 if start is None else self._index(start, "start")
-        i1 = self.n if end is None else self._index(end, "end")
-        if start is not None and end is not None and \
-                self._index(end, "end") <= self._index(start, "start"):
-            raise DataError(f"start={start!r} is not before end={end!r}, so the slice holds no "
-                            "samples: give a start earlier than the end")
-        i0, i1 = max(0, i0), min(self.n, i1)
-        if i1 <= i0:
-            raise DataError(f"the slice start={start!r}, end={end!r} holds no samples of a record "
-                            f"of {self.duration_s:g} s starting at {self.start}: choose a "
-                            "start before the end inside the record")
+        i0, i1, entry = self._slice_indices(start, end)
         rep = dict(self.report)
-        rep["slices"] = list(rep.get("slices", [])) + [dict(
-            start=None if start is None else str(start), end=None if end is None else str(end),
-            first_sample=i0, samples=i1 - i0)]
-        new_start = None if self.start is None else self.start + pd.Timedelta(
-            seconds=i0 * self.interval_s)
-        return FrequencyRecord(self.hz[i0:i1], self.interval_s, new_start, self.source, rep)
+        rep["slices"] = list(rep.get("slices", [])) + [entry]
+        return FrequencyRecord(self.hz[i0:i1], self.interval_s, self._sliced_start(i0),
+                               self.source, rep)
 
-    def _index(self, t, what: str) -> int:
-        """First sample at or after t."""
-        sec = as_seconds(t)
-        if sec is None:
-            if self.start is None:
-                raise DataError(f"{what}={t!r} is a timestamp but the record has no start time: "
-                                "give seconds from the start instead")
-            ts = parse_bound(t, what)
-            sec = (ts - self.start).total_seconds()
-        return int(math.ceil(sec / self.interval_s - 1e-9))
+    @classmethod
+    def from_deviation(cls, df, interval_s: float = 1.0, start=None,
+                       source: str = "an array of deviations") -> "FrequencyRecord":
+        """A record from frequency deviations df = (f - 50) / 50 [pu], one every
+        ``interval_s`` [s]: what the library makes of an array it is given."""
+        x = np.asarray(df)
+        if x.dtype.kind not in "biuf":
+            raise DataError("df must hold numbers: a 1-D array of frequency deviations [pu], "
+                            f"(f - 50) / 50; got an array of {x.dtype}")
+        if x.ndim != 1:
+            raise DataError(f"df must be 1-D (one frequency deviation per sample); got shape "
+                            f"{x.shape}: pass one column, e.g. df[:, 0] or np.ravel(df)")
+        x = x.astype(np.float64)
+        if x.size and np.all(np.isfinite(x)) and np.max(np.abs(x)) > 0.02:
+            raise DataError("df must be a deviation in pu ((f - 50) / 50); got values up to "
+                            f"{np.max(np.abs(x)):.3g} pu ({np.max(np.abs(x)) * 50:.3g} Hz): "
+                            "did you pass Hz? (a record in Hz: FrequencyRecord(hz, interval_s))")
+        return cls(F0 * (1.0 + x), interval_s, start, source)
 
     def __repr__(self) -> str:
         return (f"FrequencyRecord(n={self.n}, interval_s={self.interval_s:g}, start={self.start}, "
@@ -233,7 +296,7 @@ def mean_std(xs) -> tuple[float, float]:
 def resolution_note(eff: float, interval_s: float) -> str:
     if eff >= 3 * interval_s:
         return (f"values change only every ~{eff:g} s although sampled every {interval_s:g} s: a "
-                "staircase; input_for_scan(interp='auto') interpolates between change points")
+                "staircase; the auto reading interpolates between change points")
     return f"values change about every sample ({eff:g} s)"
 
 
@@ -253,43 +316,6 @@ def change_point_interpolate(x: np.ndarray) -> np.ndarray:
         return x.copy()
     knots = change_points(x)
     return np.interp(np.arange(x.size, dtype=np.float64), knots.astype(np.float64), x[knots])
-
-
-INPUT_INTERPS = ("auto", "hold", "linear", "change-point")
-
-
-def interp_reading(interp: str, eff: float, interval_s: float) -> tuple[str, bool, str]:
-    """How to read a record between samples: (scan interpolation, whether to interpolate
-    between change points first, what was used and why), from the requested ``interp`` and the
-    record's effective resolution ``eff`` [s]. ``auto``: change-point when values change only
-    every 3 or more sampling intervals (a staircase), else linear."""
-    if interp not in INPUT_INTERPS:
-        raise DataError(f"interp={interp!r} is not known: use one of {INPUT_INTERPS}")
-    if interp in ("hold", "linear"):
-        return interp, False, f"{interp} (as requested)"
-    if interp == "auto":
-        if not np.isfinite(eff):
-            return "linear", True, "change-point (auto: the values never change)"
-        if eff >= 3 * interval_s:
-            return "linear", True, (f"change-point (auto: values change every ~{eff:g} s >= 3 x "
-                                    f"the {interval_s:g} s interval)")
-        return "linear", False, (f"linear (auto: values change every ~{eff:g} s, "
-                                 f"< 3 x the {interval_s:g} s interval)")
-    return "linear", True, ("change-point (as requested; " + (
-        f"values change every ~{eff:g} s)" if np.isfinite(eff) else "the values never change)"))
-
-
-def input_for_scan(record: FrequencyRecord, interp: str = "auto") -> tuple[np.ndarray, str, str]:
-    """(df [pu], scan interpolation for the simulator, what was used and why).
-
-    ``hold`` / ``linear``: the samples as they are, held or linearly interpolated by the scan.
-    ``change-point``: the samples linearly interpolated between change points here, then
-    ``linear`` in the scan. ``auto``: see :func:`interp_reading`.
-    """
-    eff = (effective_resolution_s(record.hz, record.interval_s)
-           if interp not in ("hold", "linear") else math.nan)
-    scan, cp, why = interp_reading(interp, eff, record.interval_s)
-    return (change_point_interpolate(record.df) if cp else record.df), scan, why
 
 
 # ============================================================================ spectra

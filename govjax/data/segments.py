@@ -1,4 +1,4 @@
-"""Records split by long gaps: :class:`SegmentedRecord`, and the input the scan gets from one.
+"""Records split by long gaps: :class:`SegmentedRecord`.
 
 A measured record whose gaps are longer than the reader's ``max_gap_s`` is never bridged:
 :func:`govjax.data.readers.read_frequency` splits it into segments, each a uniform, NaN-free
@@ -7,20 +7,18 @@ Code that does not know about segments cannot use one by mistake: its ``hz`` / `
 :class:`~govjax.data.records.DataError` that says what to do instead. Every record has
 ``.segments`` (a plain record is its own single segment), so code that iterates over
 ``rec.segments`` works on both. Their simulation, segment by segment, is
-``govjax.sim.segments``.
+``govjax.sim.study.Study``.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
 import pandas as pd
 
-from .records import (DataError, FrequencyRecord, change_point_interpolate,
-                      effective_resolution_s, interp_reading, pooled_resolution_s)
+from .records import DataError, FrequencyRecord
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,7 +72,8 @@ class SegmentedRecord:
 
     @property
     def duration_s(self) -> float:
-        """Time covered by samples [s], gaps excluded."""
+        """From each segment's first sample to its last, summed [s] (gaps excluded): the time a
+        simulation covers."""
         return float(sum(s.duration_s for s in self.segments))
 
     @property
@@ -89,7 +88,7 @@ class SegmentedRecord:
         raise DataError(
             f"this record has {len(self.segments)} segments separated by gaps longer than the "
             f"reader's limit (see .report['gaps']); {what} of one array would bridge them "
-            "silently: use govjax.sim.segments.simulate_segments(record, ...) or iterate over "
+            "silently: simulate it with govjax.Study(record) (each segment apart), or iterate over "
             "record.segments (or read with a larger max_gap_s / long_gaps='interpolate')")
 
     @property
@@ -157,19 +156,3 @@ def segments_of(rec) -> tuple:
     if isinstance(rec, (list, tuple)):
         return tuple(rec)
     raise DataError(f"expected a FrequencyRecord or SegmentedRecord, got {type(rec).__name__}")
-
-
-def inputs_for_scan(rec, interp: str = "auto"):
-    """(list of df [pu] per segment, scan interpolation, what was used and why).
-
-    Like :func:`govjax.data.input_for_scan`, but decided once for the whole record (from the
-    effective resolution pooled over the segments), so that every segment gets the same
-    treatment."""
-    segs = segments_of(rec)
-    iv = segs[0].interval_s
-    eff = math.nan
-    if interp not in ("hold", "linear"):
-        eff = (pooled_resolution_s([s.hz for s in segs], iv) if len(segs) > 1
-               else effective_resolution_s(segs[0].hz, iv))
-    scan, cp, why = interp_reading(interp, eff, iv)
-    return [change_point_interpolate(s.df) if cp else s.df for s in segs], scan, why

@@ -236,9 +236,27 @@ class GovState(NamedTuple):
 
 
 def initial_state(cfg: StepConfig) -> GovState:
-    """Steady state: every state zero (docs/model.md)."""
+    """The steady state at zero error: every state zero (docs/model.md)."""
     z = jnp.zeros((), jnp.float64)
     return GovState(z, z, z, z, z, jnp.zeros((cfg.buffer_len,), jnp.float64))
+
+
+def steady_state(p: GovernorParams, cfg: StepConfig, e0, by=0.0, temperature=0.0) -> GovState:
+    """The governor held at the constant error e0 [pu] (docs/model.md section 5): the opening
+    y0 that e0 asks for and every state at rest there (all zero at e0 = 0).
+
+    The play operators sit where a monotone approach from 0 leaves them: the floating dead
+    zone's output trails its input by half its band, the servo output x leads the backlash
+    output by By/2 (``by``, the backlash width [pu]). With eps = e_f - bp y = 0 the PI holds
+    x = Ki integral, so y0 = e_f / bp. ``cfg.mode`` and ``temperature`` choose exact or smooth
+    blocks, as in the run.
+    """
+    e0 = jnp.asarray(e0, jnp.float64)
+    e1 = filters.dead_zone(e0, p.dead_zone, cfg.mode, temperature)
+    fdz = filters.play(jnp.zeros_like(e0), e1, p.floating_dead_zone, cfg.mode, temperature)
+    y = fdz / p.bp
+    x = y + jnp.sign(y) * 0.5 * by
+    return GovState(fdz, fdz, x / p.ki, x, y, jnp.ones((cfg.buffer_len,) + jnp.shape(y)) * y)
 
 
 class GovCoeffs(NamedTuple):

@@ -6,6 +6,7 @@ Used by the tuner's stability constraint, by ``govjax fcr`` and by ``simulate``'
 
 from __future__ import annotations
 
+import cmath
 import math
 
 import jax
@@ -60,56 +61,67 @@ def step_matrices(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechani
     return (jax.jacfwd(closed)(jnp.zeros(7 + nb)), jax.jacfwd(governor)(jnp.zeros(5 + nb)))
 
 
-def spectral_radii(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechanics(),
-                   grid: GridParams = GridParams()):
-    """(rho_closed, rho_governor) of ``step_matrices`` (jnp; differentiable)."""
-    a, b = step_matrices(p, dt, mech, grid)
-    return (jnp.max(jnp.abs(jnp.linalg.eigvals(a))), jnp.max(jnp.abs(jnp.linalg.eigvals(b))))
-
-
-_radii_jit = jax.jit(spectral_radii, static_argnames=("dt", "mech", "grid"))
 _matrices_jit = jax.jit(step_matrices, static_argnames=("dt", "mech", "grid"))
 
 
-def linear_stability(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechanics(),
-                     grid: GridParams = GridParams()) -> dict:
-    """Stability of the linearised discretised model of ``p`` (plain floats).
+def dominant_eigenvalue(a, da=None):
+    """The eigenvalue of largest modulus of a step matrix ``a`` [n, n] (host-side, NumPy):
+    (z, rho = |z|, d rho / du) where ``da`` [n, n, P] gives the matrix's derivatives (else
+    None). The derivative is (V^-1 dA V)_kk (V the eigenvectors): no eigen-decomposition is
+    differentiated inside jit (slow to compile and to run on CPU)."""
+    import numpy as np
 
-    ``stable``: both spectral radii < 1; ``decay_rate_per_s``: -ln(rho)/dt of the least damped
-    of the two (> 0 stable); ``slowest_time_constant_s``: 1 / decay rate.
+    a = np.asarray(a)
+    if da is None:
+        lam = np.linalg.eigvals(a)
+        k = int(np.argmax(np.abs(lam)))
+        return lam[k], float(np.abs(lam[k])), None
+    lam, v = np.linalg.eig(a)
+    k = int(np.argmax(np.abs(lam)))
+    rho = float(np.abs(lam[k]))
+    vinv = np.linalg.inv(v)
+    dlam = np.einsum("i,ijp,j->p", vinv[k], np.asarray(da), v[:, k])
+    return lam[k], rho, np.real(np.conj(lam[k]) * dlam) / max(rho, 1e-300)
 
-    >>> round(linear_stability(GovernorParams())["spectral_radius"], 6) < 1
+
+def stability(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechanics(),
+              grid: GridParams = GridParams()) -> dict:
+    """The stability of the linearised discretised model of ``p`` (``step_matrices``; one
+    eigenproblem per loop), plain floats: what every command, the tuner's check and the FCR
+    assessment report.
+
+    ``stable``: every eigenvalue of both loops inside the unit circle; ``spectral_radius``
+    (and ``_closed_loop``, ``_governor``); ``decay_rate_per_s`` = -ln(rho)/dt of the least
+    damped loop (> 0 stable) and ``slowest_time_constant_s``; ``slowest_mode``: that mode as
+    the continuous rate s = ln(z)/dt (``loop``: "closed loop" or "governor droop loop";
+    ``growth_rate_per_s`` Re s, > 0 grows; ``time_constant_s`` 1/|Re s|; ``period_s``
+    2 pi/|Im s|, None for a real mode; ``spectral_radius`` |z|).
+
+    >>> stability(GovernorParams())["stable"]
     True
     """
-    p = gv.as_jnp(p)
-    rc, rg = (float(v) for v in _radii_jit(p, dt=float(dt), mech=mech, grid=grid))
+    a_cl, a_gov = _matrices_jit(gv.as_jnp(p), dt=float(dt), mech=mech, grid=grid)
+    found = [(loop, dominant_eigenvalue(a)[0])
+             for loop, a in (("closed loop", a_cl), ("governor droop loop", a_gov))]
+    rc, rg = (float(abs(z)) for _, z in found)
+    loop, z = max(found, key=lambda lz: abs(lz[1]))
+    sc = complex(cmath.log(complex(z))) / dt if z != 0 else complex(-math.inf, 0.0)
     rho = max(rc, rg)
     rate = -math.log(rho) / dt if rho > 0 else math.inf
+    mode = dict(loop=loop, growth_rate_per_s=sc.real, spectral_radius=float(abs(z)),
+                time_constant_s=(1.0 / abs(sc.real)) if sc.real != 0 else math.inf,
+                period_s=(2 * math.pi / abs(sc.imag)) if abs(sc.imag) > 1e-12 else None)
     return dict(stable=bool(rho < 1.0), spectral_radius=rho, spectral_radius_closed_loop=rc,
                 spectral_radius_governor=rg, decay_rate_per_s=rate,
                 slowest_time_constant_s=(1.0 / rate) if rate > 0 else math.inf,
-                linearisation=f"one step at dt {dt} s, backlash and dead zones at zero width")
+                slowest_mode=mode,
+                linearisation=f"one step at dt {dt:g} s, backlash and dead zones at zero width")
 
 
-def least_damped_mode(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechanics(),
-                      grid: GridParams = GridParams()) -> dict:
-    """The least damped mode of the linearised discretised model (``step_matrices``), host-side:
-    the eigenvalue z of largest modulus of the closed loop and of the governor's own droop loop,
-    as the continuous rate s = ln(z)/dt.
-
-    ``loop``: "closed loop" or "governor droop loop"; ``growth_rate_per_s``: Re s (> 0: the
-    mode grows, the setting is unstable); ``time_constant_s``: 1/|Re s|; ``period_s``: 2 pi/|Im s|
-    (None for a real mode); ``spectral_radius``: |z|.
-    """
-    import numpy as np
-
-    found = []
-    for loop, a in zip(("closed loop", "governor droop loop"),
-                       _matrices_jit(gv.as_jnp(p), dt=float(dt), mech=mech, grid=grid)):
-        z = np.linalg.eigvals(np.asarray(a))
-        found.append((loop, z[int(np.argmax(np.abs(z)))]))
-    loop, z = max(found, key=lambda lz: abs(lz[1]))
-    s = complex(np.log(complex(z))) / dt if z != 0 else complex(-math.inf, 0.0)
-    return dict(loop=loop, growth_rate_per_s=s.real, spectral_radius=float(abs(z)),
-                time_constant_s=(1.0 / abs(s.real)) if s.real != 0 else math.inf,
-                period_s=(2 * math.pi / abs(s.imag)) if abs(s.imag) > 1e-12 else None)
+def mode_text(m: dict) -> str:
+    """A mode of ``stability``'s ``slowest_mode`` in words."""
+    osc = f", period {m['period_s']:.1f} s" if m.get("period_s") else ""
+    if not m["growth_rate_per_s"] > 0:
+        return f"its {m['loop']} has a mode that does not decay (marginally stable{osc})"
+    return (f"its {m['loop']} has a mode growing at {m['growth_rate_per_s']:.3g} 1/s "
+            f"(doubling every {math.log(2) / m['growth_rate_per_s']:.3g} s{osc})")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..defaults import DT_S, OUTPUT_STEP_S
+from ..defaults import DT_S, INPUT_INTERP, OUTPUT_STEP_S
 
 TD_MAX_S = 1.0
 """The largest actuator delay T_d [s] accepted without saying so (ten times Table 1's
@@ -31,8 +31,11 @@ class Numerics:
     """Integration step [s]."""
     output_step: float = OUTPUT_STEP_S
     """Step at which the GVO is sampled for the movement indicators [s]."""
-    input_interp: str = "linear"
-    """Input between samples: ``hold`` or ``linear`` (``change-point`` is applied at load time)."""
+    input_interp: str = INPUT_INTERP
+    """How the record is read between its samples: ``auto`` (decided on the record: between
+    change points for a ~10 s staircase, else linear), ``hold``, ``linear`` or
+    ``change-point`` (``govjax.data.reading``). A Study decides it once; the scan itself runs
+    ``hold`` or ``linear`` (``Study.numerics``)."""
     threshold: float = 0.0
     """Movements shorter than this [pu of stroke] are noise, left out of amount and distance."""
     stop_tol: float = STOP_TOL

@@ -311,11 +311,36 @@ def plant_from_dict(d: dict) -> Plant:
     return p._replace(overrides=tuple(d.get("overrides", {}).items()))
 
 
-def simulation_kwargs(plant: Plant) -> dict:
-    """Keywords of the simulation drivers (``govjax.sim``) for a plant: its actuator and
-    turbine/grid constants (``mech``, ``grid``) and its in-service settings as the grid
-    inverse's reference governor (``reference``)."""
-    return dict(mech=plant.actuator, grid=plant.grid, reference=plant.settings)
+class PlantConstants(NamedTuple):
+    """A plant as the simulators take it: numbers only, every field traced (a new value does
+    not recompile; gradients flow through them; plants stack and batch like settings)."""
+
+    reference: GovernorParams = DEFAULT_SETTINGS
+    """Settings in service when the frequency was measured: the grid inverse's reference
+    governor."""
+    actuator: Mechanics = Mechanics()
+    """Servo lag T_y [s], backlash B_y [pu of stroke], delay T_d [s] (Table 1)."""
+    grid: GridParams = GridParams()
+    """Turbine K [pu], T_w [s] and grid M [s], D [pu], t_p [s] (Table 2)."""
+
+
+def turbine_of(plant, ideal: bool = False):
+    """The unit's own turbine (``model.turbine.HydroTurbine``, static gain 1: the FCR tests'
+    normalisation) with the plant's water time constant; ``ideal``: Tw = 0 (dP = dY)."""
+    from .turbine import HydroTurbine
+
+    return HydroTurbine(tw=0.0 if ideal else float(constants_of(plant).grid.tw))
+
+
+def constants_of(plant) -> PlantConstants:
+    """The ``PlantConstants`` of a ``Plant`` (or the constants themselves); TypeError naming
+    the fix for anything else."""
+    if isinstance(plant, PlantConstants):
+        return plant
+    if isinstance(plant, Plant):
+        return PlantConstants(plant.settings, plant.actuator, plant.grid)
+    raise TypeError(f"plant must be a govjax Plant (read_plant(FILE), or Plant()) or "
+                    f"PlantConstants, got {type(plant).__name__}")
 
 
 def with_overrides(plant: Plant, **flags) -> Plant:

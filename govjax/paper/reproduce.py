@@ -9,22 +9,22 @@ same as % of the default row, and the paper's printed values.
 from __future__ import annotations
 
 import math
-from typing import Optional
+from typing import Optional, Sequence
 
 import numpy as np
 
 from ..model.governor import GovernorParams
+from ..defaults import PAPER_THRESHOLD_PU
 from ..model.numerics import Numerics
-from ..model.plant import DEFAULT_PLANT, Plant, simulation_kwargs
-from ..sim.drivers import result_dict, simulate
+from ..sim.batch import NUMERIC_FIELDS
+from ..sim.study import Study, UnstableSettings
 from . import formulas
 from . import tables as paper
-from ..defaults import MIN_SEGMENT_S
 
 SIM_KEYS = ("distance_pu", "movements", "freq_mean_offset_hz", "freq_std_hz")
 # Numerics with which the paper's amounts were matched best (docs/model.md): output at 0.2 s,
 # threshold 1e-4 pu.
-REPRODUCE_NUMERICS = Numerics(dt=0.01, output_step=0.2, threshold=1e-4)
+REPRODUCE_NUMERICS = Numerics(threshold=PAPER_THRESHOLD_PU)
 
 
 def settings_dict(p: GovernorParams) -> dict:
@@ -52,33 +52,30 @@ def _formula_columns(table: int, p: GovernorParams) -> dict:
                 response_time_pct=None)
 
 
-def reproduce_table(table: int, df, *, interval_s: float = 1.0,
-                    numerics: Numerics = REPRODUCE_NUMERICS, progress: bool = False,
-                    min_segment_s: float = MIN_SEGMENT_S, plant: Plant = DEFAULT_PLANT) -> dict:
-    """Simulate every row of Table ``table`` (3 or 4) on ``df`` [pu] and compare to the paper.
+def reproduce_table(table: int, study: Study, *, progress: bool = False,
+                    unstable: Sequence[str] = ()) -> dict:
+    """Simulate every row of Table ``table`` (3 or 4) on ``study`` and compare to the paper.
 
-    ``plant``: the actuator, turbine and grid constants and the in-service settings (the grid
-    inverse's reference governor) every row is simulated with (default: Tables 1-2).
-
-    ``df`` may be a list of arrays, the segments of a record split by long gaps: each row is
-    then simulated segment by segment and summed (:func:`govjax.sim.segments.simulate_dfs`)."""
+    The rows are one batch (``Study.simulate_batch``: one compiled program, every device),
+    on the study's record, reading, plant (its actuator, turbine, grid and in-service settings,
+    the grid inverse's reference governor) and numerics; a record split by long gaps is
+    simulated segment by segment and summed. ``unstable``: labels of rows whose closed loop is
+    unstable on the plant (marked ``"stable": false``; see ``unstable_rows``)."""
     if table not in paper.TABLES:
         raise ValueError(f"table must be 3 or 4, got {table!r}")
     rows_in = paper.TABLES[table]
-    kw = simulation_kwargs(plant)
-    it = rows_in
-    if progress:
-        from tqdm.auto import tqdm
-
-        it = tqdm(rows_in, desc=f"Table {table}", unit="row")
-    if isinstance(df, (list, tuple)):
-        from ..sim.segments import simulate_dfs
-
-        sims = [simulate_dfs(df, r.settings, interval_s=interval_s, numerics=numerics,
-                             min_segment_s=min_segment_s, **kw).as_dict() for r in it]
-    else:
-        sims = [result_dict(simulate(df, r.settings, interval_s=interval_s, numerics=numerics,
-                                     **kw)) for r in it]
+    if not isinstance(study, Study):
+        raise TypeError(f"reproduce_table takes a govjax Study, got {type(study).__name__}")
+    batch = study.simulate_batch([r.settings for r in rows_in], progress=progress)
+    sims = []
+    for i in range(len(rows_in)):
+        one = batch._replace(**{k: float(np.asarray(getattr(batch, k))[i])
+                                for k in NUMERIC_FIELDS}, segments=(), skipped=())
+        d = one.as_dict()
+        if study.segmented:
+            d["segments"] = dict(simulated=len(study.simulated),
+                                 skipped=len(study.segments) - len(study.simulated))
+        sims.append(d)
     base = sims[0]
     rows = []
     for r, sim in zip(rows_in, sims):
@@ -87,15 +84,33 @@ def reproduce_table(table: int, df, *, interval_s: float = 1.0,
         row["sim"] = {k: sim[k] for k in SIM_KEYS}
         row["sim_extra"] = {k: sim[k] for k in sim if k not in SIM_KEYS and k != "segments"}
         if "segments" in sim:
-            row["segments"] = {k: v for k, v in sim["segments"].items() if k != "per_segment"}
+            row["segments"] = sim["segments"]
         row["sim_pct"] = {k: _pct(sim[k], base[k]) for k in SIM_KEYS}
         row["paper"] = dict(formula_pct=r.formula_pct, formula_df_pct=r.formula_df_pct,
                             response_time_pct=r.response_time_pct,
                             distance_pct=r.distance_pct, movements_pct=r.movements_pct,
                             mean_offset_pct=r.mean_offset_pct, std_pct=r.std_pct)
+        row["stable"] = r.label not in set(unstable)
         rows.append(row)
-    out = dict(table=table, rows=rows, numerics=numerics.as_dict(),
-               paper_default_abs=paper.DEFAULT_ABS, findings=findings(table, rows))
+    return dict(table=table, rows=rows, numerics=study.numerics_info(),
+                paper_default_abs=paper.DEFAULT_ABS, findings=findings(table, rows))
+
+
+TABLE_FIX = ("the paper's settings are fixed, so check the plant's constants (the plant file, "
+             "the actuator's and the grid's): on the paper's plant every row is stable")
+
+
+def unstable_rows(table: int, study: Study) -> list:
+    """The rows of Table ``table`` whose linearised closed loop is unstable on the study's
+    plant at its step: each a dict with ``row``, ``slowest_mode`` and ``message``."""
+    out = []
+    for row in paper.TABLES[table]:
+        try:
+            study.require_stable(row.settings, f"the settings of Table {table}'s row "
+                                               f"{row.label!r}")
+        except UnstableSettings as e:
+            out.append(dict(row=row.label, slowest_mode=e.stability["slowest_mode"],
+                            message=f"{e}; {TABLE_FIX}"))
     return out
 
 

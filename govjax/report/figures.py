@@ -111,6 +111,17 @@ def _legend_above(ax, ncol: int = 3):
               borderaxespad=0.2)
 
 
+TRACE_COLUMNS = ("t_s", "f_meas_hz", "y_open", "y_ref", "y_cl", "f_cl_hz", "dpl")
+"""The time series of a trace (``Study.trace``), as its CSV has them."""
+
+
+def write_csv(tr: dict, path) -> None:
+    """A trace's time series as a CSV file, one column each (``TRACE_COLUMNS``)."""
+    import pandas as pd
+
+    pd.DataFrame({k: tr[k] for k in TRACE_COLUMNS}).to_csv(path, index=False)
+
+
 def trace(tr: dict, path, title="", start=None):
     """Frequency deviation (measured and closed loop) [mHz], GVO [% of stroke] and load
     disturbance [pu] over a window; on clock time where ``start`` (the record's first sample,

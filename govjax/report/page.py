@@ -28,7 +28,6 @@ import datetime as _dt
 import os
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import NamedTuple, Optional
 
@@ -36,13 +35,11 @@ import numpy as np
 
 from .._json import jsonable
 from ..data.inspect import summary as data_summary
-from ..data import records as _data
 from ..data.records import DataError
 from ..model.governor import GovernorParams
-from ..model.plant import DEFAULT_PLANT, Plant, plant_dict, simulation_kwargs
+from ..model.plant import plant_dict
 from ..paper import reproduce
-from ..sim import drivers as simulator
-from ..data.segments import inputs_for_scan, segments_of
+from ..sim.study import Study
 from . import figures as plots
 from . import interactive, sections, tuned
 from .html_page import html_page
@@ -69,7 +66,7 @@ class Contents(NamedTuple):
     basis: tuned.Basis            # what the front, the recommended setting and the wear are on
     quick: bool
     used: str                     # input to the simulator, in words
-    numerics: simulator.Numerics
+    numerics: object              # the tables' numerics (model.numerics.Numerics)
     elapsed_s: float
 
 
@@ -96,44 +93,47 @@ class _Progress:
             self.bar.close()
 
 
-def _busiest_hour(rec, hour_s: float = 3600.0) -> tuple:
-    """(segment, start [s] within it) of the hour with the largest frequency std (whole
-    hours from each segment's start; the first hour is skipped when there is another, so
-    that the start from steady state has settled)."""
+def _busiest_hour(study: Study, hour_s: float = 3600.0) -> Optional[float]:
+    """The start [s from the record's first sample, gaps counted] of the hour with the largest
+    frequency std (whole hours from each segment's start; the first hour is skipped when there
+    is another, so that the start from steady state has settled); None without a whole hour."""
     best = None
-    for s in rec.segments:
-        n_h = int((s.n - 1) * s.interval_s // hour_s)
+    t0 = study.record.start
+    for seg in study.segments:
+        s = seg.record
+        off = 0.0 if t0 is None or s.start is None else (s.start - t0).total_seconds()
+        n_h = int(s.duration_s // hour_s)
         per = int(round(hour_s / s.interval_s))
         for h in range(n_h):
             if h == 0 and n_h > 1:
                 continue
             sd = float(np.std(s.hz[h * per:(h + 1) * per]))
             if best is None or sd > best[0]:
-                best = (sd, s, h * hour_s)
-    if best is None:
-        return None, None
-    return best[1], best[2]
+                best = (sd, off + h * hour_s)
+    return None if best is None else best[1]
 
 
-def _tuner_section(rec, c_args, fig_path, figs, charts) -> tuple:
+def _tuner_section(study: Study, c_args, fig_path, figs, charts) -> tuple:
     """(front, where it comes from, recommended setting, wear, basis); the front's chart and
     static picture into ``charts``/``figs``."""
-    quick, plant, pareto, recommend, progress, interp = c_args
-    basis = tuned.basis_of(rec, quick, interp)
+    quick, pareto, recommend, progress = c_args
+    plant = study.plant
+    basis = tuned.basis_of(study, quick)
     problem = None
     if pareto:
         front, note = tuned.load_front(pareto), f"from the file {os.path.basename(pareto)}"
     elif not recommend:
         front, note = None, "the tuner was left out (--no-tune) and no front file was given"
     else:
-        problem = tuned.problem_of(basis, quick, plant, progress)
+        problem = tuned.problem_of(basis, quick, progress)
         note = f"traced by the tuner on {basis.text}"
-    best = tuned.recommend(basis, problem, quick, plant, progress) if recommend else None
+    best = tuned.recommend(basis, problem or tuned.problem_of(basis, quick, progress),
+                           quick) if recommend else None
     if problem is not None:
         front = tuned.front_of(basis, quick, problem, best)
-    wear = {"default": tuned.wear_of(basis, plant.settings._asdict(), plant)}
+    wear = {"default": tuned.wear_of(basis, plant.settings._asdict())}
     if best and "settings" in best:
-        wear["recommended"] = tuned.wear_of(basis, best["settings"], plant)
+        wear["recommended"] = tuned.wear_of(basis, best["settings"])
     if front:
         front["points"] = sorted(front["points"], key=lambda p: p["distance_pu"])
         for i, p in enumerate(front["points"]):
@@ -156,111 +156,105 @@ def _tuner_section(rec, c_args, fig_path, figs, charts) -> tuple:
     return front, note, best, wear, basis
 
 
-def _table_section(t, rec, df_arg, nu, used, progress, fig_path, plant) -> tuple:
-    """(Table ``t`` on the record with data and numerics as shown, its figure's path)."""
-    res = reproduce.reproduce_table(t, df_arg, interval_s=rec.interval_s, numerics=nu,
-                                    progress=progress, plant=plant)
-    res["data"] = dict(source=rec.source, input_interp_used=used)
-    res["numerics"] = dict(res["numerics"], input_interp=used.split(" ")[0])
+def _table_section(t, study: Study, progress, fig_path) -> tuple:
+    """(Table ``t`` on the study with data and numerics as shown, its figure's path)."""
+    unstable = [u["row"] for u in reproduce.unstable_rows(t, study)]
+    res = reproduce.reproduce_table(t, study, progress=progress, unstable=unstable)
+    res["data"] = dict(source=study.record.source, input_interp_used=study.reading.why)
     return res, plots.table_chart(res, fig_path(f"table{t}"),
                                   title=f"Table {t}: govjax on this record vs the paper",
-                                  period=period_text(rec.start, rec.duration_s))
+                                  period=period_text(study.record.start, study.duration_s))
 
 
-def _spectrum_section(segs, interp, fig_path, figs) -> tuple:
+def _spectrum_section(study: Study, fig_path, figs) -> tuple:
     """(dominant period [s], highest peaks) of the longest segment; its figure into ``figs``
     (or the reason there is none)."""
-    longest = max(segs, key=lambda s: s.n)
-    df_l, _, _ = _data.input_for_scan(longest, interp)
     try:
-        f, a = _data.amplitude_spectrum(df_l * 50.0, longest.interval_s)
-        period = _data.dominant_period_s(df_l * 50.0, longest.interval_s)
+        sp = study.spectrum()
+        seg = sp["segment"]
         figs["spectrum"] = plots.spectrum(
-            f, a, period, fig_path("spectrum"), title=longest.source,
-            period=period_text(longest.start, longest.duration_s)
-            + (" (the longest segment)" if len(segs) > 1 else ""))
-        return period, [dict(period_s=1 / fi, amplitude_mhz=ai * 1000,
-                             artefact=plots.artefact_period(1 / fi))
-                        for fi, ai in _data.spectrum_peaks(f, a, n=5)]
+            sp["frequency_hz"], sp["amplitude_hz"], sp["dominant_period_s"],
+            fig_path("spectrum"), title=study.record.source,
+            period=period_text(seg["start"], seg["duration_s"])
+            + (" (the longest segment)" if study.segmented else ""))
+        return sp["dominant_period_s"], [dict(period_s=pk["period_s"],
+                                              amplitude_mhz=pk["amplitude_hz"] * 1000,
+                                              artefact=plots.artefact_period(pk["period_s"]))
+                                         for pk in sp["peaks"]]
     except DataError as e:
         figs["spectrum_error"] = str(e)
         return None, []
 
 
-def _trace_section(rec, interp, fig_path, figs, plant) -> dict:
+def _trace_section(study: Study, fig_path, figs) -> dict:
     """The busiest hour traced with the default settings and with the floating dead zone;
     figures into ``figs``."""
-    seg, at = _busiest_hour(rec)
+    at = _busiest_hour(study)
     traces = {}
-    if seg is None:
+    if at is None:
         return traces
-    df_s, si, used_s = _data.input_for_scan(seg, interp)
-    tnu = replace(simulator.Numerics(), input_interp=si)
     for key, p, lab in (("trace_default", GovernorParams(), "default settings (Table 1)"),
                         ("trace_fdz", GovernorParams(floating_dead_zone=FDZ_SETTING),
                          "floating dead zone 2 x 0.01 % (Table 4)")):
-        tr = simulator.trace(df_s, p, start_s=at, duration_s=3600.0,
-                             interval_s=seg.interval_s, numerics=tnu,
-                             **simulation_kwargs(plant))
-        when = (str(seg.start + _dt.timedelta(seconds=at)) if seg.start is not None
-                else f"{at:.0f} s")
+        tr = study.trace(p, start_s=at, duration_s=3600.0)
+        when = str(tr["start"]) if tr["start"] is not None else f"{at:.0f} s"
         figs[key] = plots.trace(tr, fig_path(key), title=f"{lab}; hour from {when} "
-                                f"(largest frequency std); input {used_s.split(' ')[0]}",
-                                start=seg.start)
+                                f"(largest frequency std); input {study.reading.used}",
+                                start=study.record.start)
         yo = tr["y_open"]
         traces[key] = dict(label=lab, start=when, distance_pu=float(np.abs(np.diff(yo)).sum()),
                            gvo_std_pct=float(yo.std() * 100))
     return traces
 
 
-def _contents(rec, fig_path, figs, charts, *, quick, progress, interp, pareto, numerics,
-              tables, plant, recommend) -> Contents:
+def _contents(study: Study, fig_path, figs, charts, *, quick, progress, pareto, tables,
+              recommend) -> Contents:
     """Every section's results, the figures drawn into ``figs`` (name -> path)."""
     t_begin = time.perf_counter()
     bar = _Progress(4 + len(tables), progress)
     full_summary = None
     if quick:
-        full_summary = data_summary(rec)
+        full_summary = data_summary(study.record)
         if full_summary["span_s"] > QUICK_S:
-            rec = rec.slice(0, QUICK_S)
+            study = study.slice(0, QUICK_S)
     bar.step("data summary")
-    summ = data_summary(rec)
+    summ = data_summary(study.record)
     bar.done()
-    segs = segments_of(rec)
-    dfs, scan_interp, used = inputs_for_scan(rec, interp)
-    nu = replace(numerics or reproduce.REPRODUCE_NUMERICS, input_interp=scan_interp)
     table_res = {}
+    paper_study = study.with_numerics(threshold=reproduce.REPRODUCE_NUMERICS.threshold)
     for t in tables:
-        bar.step(f"Table {t} ({len(segs)} segment(s), {rec.duration_s / 3600:.1f} h)")
-        table_res[t], figs[f"table{t}"] = _table_section(
-            t, rec, dfs if len(dfs) > 1 else dfs[0], nu, used, progress, fig_path, plant)
+        bar.step(f"Table {t} ({len(study.segments)} segment(s), "
+                 f"{study.duration_s / 3600:.1f} h)")
+        table_res[t], figs[f"table{t}"] = _table_section(t, paper_study, progress, fig_path)
         bar.done()
     bar.step("spectrum")
-    period, peaks = _spectrum_section(segs, interp, fig_path, figs)
+    period, peaks = _spectrum_section(study, fig_path, figs)
     bar.done()
     bar.step("hour-long traces")
-    traces = _trace_section(rec, interp, fig_path, figs, plant)
+    traces = _trace_section(study, fig_path, figs)
     bar.done()
     bar.step("Pareto front, recommended setting, wear")
     front, note, best, wear, basis = _tuner_section(
-        rec, (quick, plant, pareto, recommend, progress, interp), fig_path, figs, charts)
+        study, (quick, pareto, recommend, progress), fig_path, figs, charts)
     bar.done()
     bar.close()
     return Contents(summ, full_summary, table_res, period, peaks, traces, front, note, best,
-                    wear, basis, quick, used, nu, time.perf_counter() - t_begin)
+                    wear, basis, quick, study.reading.why, paper_study.numerics,
+                    time.perf_counter() - t_begin)
 
 
-def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
-                 progress: bool = False, interp: str = "auto", pareto: Optional[str] = None,
-                 numerics=None, tables=(3, 4), plant: Plant = DEFAULT_PLANT,
+def build_report(study: Study, out_dir, *, fmt: str = "html", quick: bool = False,
+                 progress: bool = False, pareto: Optional[str] = None, tables=(3, 4),
                  recommend: bool = True, command: str = "") -> dict:
-    """Write the report for ``rec`` (FrequencyRecord or SegmentedRecord) into ``out_dir``,
-    simulated with ``plant``'s constants and in-service settings (default Tables 1-2).
-    ``recommend``: run the tuner for the recommended setting; ``command``: the command line,
-    printed in the header. Returns a dict with the files written, the summary, the tables, the
-    recommended setting (JSON-serialisable)."""
+    """Write the report of ``study`` (its record, reading, plant and numerics: the tables use
+    them, the tuner its longest segment) into ``out_dir``. ``recommend``: run the tuner for the
+    recommended setting; ``pareto``: a front's JSON file to show instead of tracing one;
+    ``command``: the command line, printed in the header. Returns a dict with the files
+    written, the summary, the tables, the recommended setting (JSON-serialisable)."""
     if fmt not in ("html", "md"):
         raise DataError(f"fmt={fmt!r}: use 'html' or 'md'")
+    if not isinstance(study, Study):
+        raise TypeError(f"build_report takes a govjax Study, got {type(study).__name__}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figs: dict[str, str] = {}
@@ -269,22 +263,22 @@ def build_report(rec, out_dir, *, fmt: str = "html", quick: bool = False,
         def fig_path(name):  # embedded from a temporary folder, or PNG files beside report.md
             return str(Path(tmp) / f"{name}.png" if fmt == "html" else out / f"report_{name}.png")
 
-        c = _contents(rec, fig_path, figs, charts, quick=quick, progress=progress,
-                      interp=interp, pareto=pareto, numerics=numerics, tables=tables,
-                      plant=plant, recommend=recommend)
-        md = _markdown(rec, c, figs, fmt, dict(command=command, plant=plant))
+        c = _contents(study, fig_path, figs, charts, quick=quick, progress=progress,
+                      pareto=pareto, tables=tables, recommend=recommend)
+        md = _markdown(study.record, c, figs, fmt, dict(command=command, plant=study.plant))
         path = out / f"report.{fmt}"
         path.write_text(html_page(md, figs, charts) if fmt == "html" else md)
     files = [str(path)] + ([] if fmt == "html" else [v for k, v in figs.items()
                                                       if not k.endswith("_error")])
     n_points = len(c.pareto["points"]) if c.pareto else 0
     return jsonable(dict(files=files, summary=c.summary, elapsed_s=c.elapsed_s, quick=quick,
+                         input_interp_used=study.reading.why,
                          tables={str(k): dict(rows=v["rows"], findings=v["findings"])
                                  for k, v in c.tables.items()},
                          dominant_period_s=c.period, traces=c.traces,
                          pareto=dict(points=n_points, note=c.pareto_note),
                          recommended=c.recommended, wear=c.wear, basis=c.basis.text,
-                         plant=plant_dict(plant)))
+                         plant=plant_dict(study.plant)))
 
 
 def _data_rows(rec, s, used) -> list:

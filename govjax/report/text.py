@@ -99,11 +99,14 @@ def format_front(res: dict) -> str:
                      + f" std {q['freq_std_hz']:.5f} ({q['freq_std_pct']:6.1f} %)"
                      + (f" {res['fcr']} {'pass' if q.get('fcr_passed') else 'fail'}"
                         if res.get("fcr") else "") + f"  {status}")
-    cost = res["cost"]
-    lines.append(f"cost of the front: {cost['exact_simulations']} exact full simulations + "
-                 f"{cost['proxy_gradients']} proxy gradients ({cost['proxy_values']} values) = "
-                 f"{cost['full_simulation_equivalents']:.1f} full-simulation equivalents; "
+    cost, fc = res["cost"], res.get("front_cost", res["cost"])
+    lines.append(f"cost of the front: {fc['exact_simulations']} exact full simulations + "
+                 f"{fc['proxy_gradients']} proxy gradients ({fc['proxy_values']} values) = "
+                 f"{fc['full_simulation_equivalents']:.1f} full-simulation equivalents; "
                  f"{res['time_s']['front']:.0f} s (paper points {res['time_s']['paper_points']:.0f} s)")
+    lines.append(f"cost of the whole run: {cost['full_simulation_equivalents']:.1f} "
+                 "full-simulation equivalents (estimated before running: "
+                 f"{cost.get('estimated_full_simulation_equivalents', float('nan')):.1f})")
     hv = res.get("hypervolume")
     if hv:
         lines.append("hypervolume (relative units, reference " +
@@ -145,7 +148,9 @@ def format_tune(res: dict) -> str:
     cost = res["cost"]
     lines.append(f"cost: {cost['exact_simulations']} exact full simulations, "
                  f"{cost['proxy_gradients']} proxy gradients; "
-                 f"{cost['full_simulation_equivalents']:.1f} full-simulation equivalents; "
+                 f"{cost['full_simulation_equivalents']:.1f} full-simulation equivalents "
+                 f"(estimated before running: "
+                 f"{cost.get('estimated_full_simulation_equivalents', float('nan')):.1f}); "
                  f"{res['time_s']:.0f} s")
     return "\n".join(lines)
 

@@ -9,19 +9,15 @@ segment, the default numerics), or, with ``quick``, a proxy of it (its first 6 h
 
 from __future__ import annotations
 
-import json
-from dataclasses import replace
 from typing import NamedTuple, Optional
 
 from ..analysis import fcr
 from ..analysis.pareto import pareto as pareto_front
+from ..analysis.pareto import read_front
 from ..analysis.tuning import InfeasibleError, Problem, Proxy, tune
-from ..data import records as _data
-from ..data.segments import segments_of
 from ..model.governor import GovernorParams
-from ..model.plant import Plant, simulation_kwargs
-from ..model.turbine import HydroTurbine
-from ..sim import drivers as simulator
+from ..model.plant import Plant
+from ..sim.study import Study
 
 QUICK_WINDOW_S = 6 * 3600.0
 """Length [s] of the quick proxy's record (its first 6 h)."""
@@ -32,35 +28,32 @@ FCR_PRODUCT = "fcr-n"
 
 
 class Basis(NamedTuple):
-    """The record and numerics the tuner's figures are computed on."""
-    df: object                   # frequency deviation [pu] at the record's samples
-    interval_s: float            # sampling interval of ``df`` [s]
-    numerics: simulator.Numerics
+    """The study the tuner's figures are computed on, and what it is in words."""
+    study: Study
     text: str                    # in words, for captions
     proxy: bool                  # True where it differs from the record reported on
 
 
-def basis_of(record, quick: bool, interp: str = "auto") -> Basis:
-    """The longest segment of ``record`` (quick: its first 6 h at dt 0.05 s)."""
-    seg = max(segments_of(record), key=lambda s: s.duration_s)
-    n_seg = len(segments_of(record))
-    numerics = simulator.Numerics()
-    cut = quick and seg.duration_s > QUICK_WINDOW_S
-    if cut:
-        seg = seg.slice(0, QUICK_WINDOW_S)
+def basis_of(study: Study, quick: bool) -> Basis:
+    """The longest segment of ``study`` (quick: its first 6 h at dt 0.05 s), read as the
+    whole record is."""
+    n_seg = len(study.segments)
+    st = study.longest()
+    rec = st.record
+    if quick and rec.duration_s > QUICK_WINDOW_S:
+        st = st.slice(0, QUICK_WINDOW_S)
     if quick:
-        numerics = simulator.Numerics(dt=QUICK_DT_S)
-    df, scan_interp, used = _data.input_for_scan(seg, interp)
-    numerics = replace(numerics, input_interp=scan_interp)
-    start = f"from {seg.start}" if seg.start is not None else "from time 0"
-    text = (f"{seg.duration_s / 3600:.1f} h {start}"
+        st = st.with_numerics(dt=QUICK_DT_S)
+    nu, rec = st.numerics, st.record
+    start = f"from {rec.start}" if rec.start is not None else "from time 0"
+    text = (f"{rec.duration_s / 3600:.1f} h {start}"
             + (" (the longest segment)" if n_seg > 1 else "")
-            + f", dt {numerics.dt} s, input {used.split(' ')[0]}, GVO counted at "
-              f"{numerics.output_step} s")
+            + f", dt {nu.dt} s, input {st.reading.used}, GVO counted at "
+              f"{nu.output_step} s")
     proxy = quick or n_seg > 1
     if proxy:
         text = "a proxy of the record: " + text
-    return Basis(df, seg.interval_s, numerics, text, proxy)
+    return Basis(st, text, proxy)
 
 
 def _fcr_verdict(settings: dict, plant: Plant, simulate: bool) -> dict:
@@ -78,8 +71,7 @@ _VERDICTS: dict = {}
 
 def _assess(settings: dict, plant: Plant, simulate: bool) -> dict:
     p = GovernorParams(**{k: float(v) for k, v in settings.items()})
-    rep = fcr.assess(p, FCR_PRODUCT, mech=plant.actuator, turbine=HydroTurbine(tw=plant.grid.tw),
-                     simulate=simulate)
+    rep = fcr.assess(p, FCR_PRODUCT, plant=plant, simulate=simulate)
     reqs = [r.as_dict() for r in rep.requirements]
     basis = "simulated" if simulate else "linear"
     return dict(product=FCR_PRODUCT, basis=basis,
@@ -88,24 +80,17 @@ def _assess(settings: dict, plant: Plant, simulate: bool) -> dict:
 
 
 def load_front(path: str) -> Optional[dict]:
-    """A front from a JSON file: the output of ``govjax pareto --json`` (a dict with ``points``
-    or ``front``) or a list of points (each with ``distance_pu`` and ``freq_std_hz``, optionally
-    ``label``, ``settings``, ``movements``). None when it holds no point."""
-    with open(path) as fh:
-        got = json.load(fh)
-    if isinstance(got, dict) and "points" not in got:
-        got = got.get("front") or []
-    if not isinstance(got, dict):
-        got = dict(points=got)
+    """A front from a JSON file (``analysis.pareto.read_front``); None when it holds no
+    point."""
+    got = read_front(path)
     return got if got["points"] else None
 
 
-def problem_of(basis: Basis, quick: bool, plant: Plant, progress: bool = False) -> Problem:
+def problem_of(basis: Basis, quick: bool, progress: bool = False) -> Problem:
     """The tuning problem of ``basis`` that the front and the recommendation share (its exact
     runs are cached, so a setting both simulate is simulated once)."""
     proxy = Proxy(days=None, window_s=QUICK_WINDOW_S) if quick else Proxy()
-    return Problem(basis.df, interval_s=basis.interval_s, numerics=basis.numerics,
-                   proxy=proxy, progress=progress, **simulation_kwargs(plant))
+    return Problem(basis.study, proxy=proxy, progress=progress)
 
 
 def front_of(basis: Basis, quick: bool, problem: Problem, recommended: Optional[dict] = None
@@ -115,8 +100,7 @@ def front_of(basis: Basis, quick: bool, problem: Problem, recommended: Optional[
     the front's point at the default's std instead of running the tuner a second time."""
     n_points, iterations = (3, 6) if quick else (12, 30)
     tp = recommended if recommended and "settings" in recommended else True
-    return pareto_front(basis.df, n_points=n_points, iterations=iterations, problem=problem,
-                        tune_point=tp)
+    return pareto_front(problem, n_points=n_points, iterations=iterations, tune_point=tp)
 
 
 def add_fcr_verdicts(front: dict, plant: Plant) -> None:
@@ -127,28 +111,21 @@ def add_fcr_verdicts(front: dict, plant: Plant) -> None:
             p["fcr"] = _fcr_verdict(p["settings"], plant, simulate=False)
 
 
-def recommend(basis: Basis, problem: Optional[Problem], quick: bool, plant: Plant,
-              progress: bool = False) -> dict:
+def recommend(basis: Basis, problem: Problem, quick: bool) -> dict:
     """The tuner's recommended setting: least GV travel at the default's frequency std or better
     (``govjax tune --max-freq-std default``) on ``basis``, with its simulated FCR-N checks.
     A dict with ``settings`` and the tuner's figures, or with ``error`` where it found none."""
     kw = dict(iterations=8, multistart=False) if quick else {}
     try:
-        res = tune(basis.df, interval_s=basis.interval_s, numerics=basis.numerics,
-                   max_freq_std="default", problem=problem, progress=progress,
-                   proxy=Proxy(days=None, window_s=QUICK_WINDOW_S) if quick else Proxy(),
-                   **simulation_kwargs(plant), **kw)
+        res = tune(problem, max_freq_std="default", **kw)
     except InfeasibleError as e:
         return dict(error=str(e))
-    res["fcr"] = _fcr_verdict(res["settings"], plant, simulate=True)
+    res["fcr"] = _fcr_verdict(res["settings"], basis.study.plant, simulate=True)
     return res
 
 
-def wear_of(basis: Basis, settings: dict, plant: Plant) -> dict:
-    """The rainflow wear block of one setting on ``basis`` (``simulate(..., wear=True)``:
+def wear_of(basis: Basis, settings: dict) -> dict:
+    """The rainflow wear block of one setting on ``basis`` (``Study.simulate(..., wear=True)``:
     ``gvo`` and ``power`` with cycles, damage sums, range histogram)."""
     p = GovernorParams(**{k: float(v) for k, v in settings.items()})
-    r = simulator.simulate(basis.df, p, interval_s=basis.interval_s, numerics=basis.numerics,
-                           wear=True, **simulation_kwargs(plant))
-    return dict(r.wear)
-
+    return dict(basis.study.simulate(p, wear=True).wear)

@@ -28,6 +28,7 @@ batch of settings at once:
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from functools import lru_cache
 from typing import Mapping, Optional
 
@@ -37,12 +38,12 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from ..model import governor as gv
-from ..model.governor import GovernorParams, Mechanics
-from ..model.grid import GridParams
+from ..model.governor import GovernorParams
 from ..model.numerics import Numerics
+from ..model.plant import PlantConstants, constants_of
 from . import engine as sm
 from . import indicators as mt
-from .drivers import SimResult, summarize, validate_inputs
+from .drivers import SCAN_NUMERICS, SimResult, summarize, validate_inputs
 
 AXIS = "batch"
 """The mesh axis name along which batches (of settings, or of time chunks) are sharded."""
@@ -81,13 +82,15 @@ def stack_settings(settings) -> GovernorParams:
 
 def state_axes(cfg: sm.SimConfig) -> sm.SimState:
     """vmap axes of a batch's ``SimState``: 0 where the state depends on the settings, None
-    for the parts that do not (measured input, reference governor, grid inverse)."""
+    for the parts that do not (measured input, reference governor, grid inverse, the
+    measured frequency's statistics and band count)."""
     gov = gv.GovState(0, 0, 0, 0, 0, 0)
     loop = sm.ClosedLoop(None, None, None, gov, 0, 0) if cfg.closed_loop else None
     mov = jax.tree_util.tree_map(lambda _: 0, cfg.indicators.init()) if cfg.open_loop else None
     return sm.SimState(None, gov if cfg.open_loop else None, mov, loop,
                        mt.Moments(0, 0, 0) if cfg.closed_loop else None,
-                       mt.Moments(None, None, None))
+                       mt.Moments(None, None, None), None,
+                       mt.BandCount(0 if cfg.closed_loop else None, None) if cfg.band else None)
 
 
 def _shardings(axes, example, mesh: Optional[Mesh]):
@@ -122,28 +125,28 @@ def _compiled(cfg: sm.SimConfig, mesh: Optional[Mesh]):
     ax = state_axes(cfg)
     p_ax = GovernorParams(*([0] * len(GovernorParams._fields)))
 
-    def init_one(p, df0, consts):
-        return sm.initial_state(cfg, df0, consts[1])
+    def init_one(p, temperature, df0, consts):
+        return sm.initial_state(cfg, df0, sm.run_inputs(p, cfg, temperature, consts))
 
     def chunk_one(p, temperature, s, xs, consts):
-        mech, grid, reference = consts
-        ri = sm.run_inputs(p, cfg, temperature, mech=mech, grid=grid, reference=reference)
-        return sm.run_chunk_batched(ri, cfg, s, xs)
+        ri = sm.run_inputs(p, cfg, temperature, consts)
+        return sm.run_chunk(ri, cfg, s, xs, stacked=False)[0]
 
     def summary_one(s):
-        s = sm.finalize(cfg, s)
-        return summarize(cfg, s, 0.0)._replace(duration_s=jnp.float64(0.0))
+        r = summarize(cfg, sm.finalize(cfg, s), 0.0)
+        return {k: jnp.asarray(getattr(r, k), jnp.float64) for k in NUMERIC_FIELDS}
 
-    init = jax.vmap(init_one, in_axes=(p_ax, None, None), out_axes=ax)
+    init = jax.vmap(init_one, in_axes=(p_ax, None, None, None), out_axes=ax)
     chunk = jax.vmap(chunk_one, in_axes=(p_ax, None, ax, None, None), out_axes=ax)
     summary = jax.vmap(summary_one, in_axes=(ax,))
     if mesh is None:
         return jax.jit(init), jax.jit(chunk), jax.jit(summary)
-    s_sh = _shardings(ax, sm.initial_state(cfg, 0.0, GridParams()), mesh)
+    s_sh = _shardings(ax, sm.initial_state(cfg, 0.0, sm.run_inputs(GovernorParams(), cfg)),
+                      mesh)
     p_sh = _param_shardings(mesh)
     rep = NamedSharding(mesh, PartitionSpec())
     out_sh = NamedSharding(mesh, PartitionSpec(AXIS))
-    return (jax.jit(init, in_shardings=(p_sh, rep, rep), out_shardings=s_sh),
+    return (jax.jit(init, in_shardings=(p_sh, rep, rep, rep), out_shardings=s_sh),
             jax.jit(chunk, in_shardings=(p_sh, rep, s_sh, (rep, rep), rep), out_shardings=s_sh),
             jax.jit(summary, in_shardings=(s_sh,), out_shardings=out_sh))
 
@@ -170,26 +173,33 @@ def _fetch(x) -> np.ndarray:
     return np.asarray(x)
 
 
-def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics = Numerics(),
-                   mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
-                   mode: str = "exact", temperature: float = 0.0, open_loop: bool = True,
-                   closed_loop: bool = True, batch_size: int = DEFAULT_BATCH, devices=None,
-                   progress: bool = False,
-                   reference: GovernorParams = GovernorParams()) -> SimResult:
-    """Indicators of many settings over one record ``df`` [pu], every ``interval_s``.
+NUMERIC_FIELDS = tuple(k for k in SimResult._fields
+                       if k not in ("duration_s", "wear", "mode", "segments", "skipped"))
+"""The fields of a ``SimResult`` that a batch computes per setting."""
+
+
+def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics = SCAN_NUMERICS,
+                   plant=PlantConstants(), mode: str = "exact", temperature: float = 0.0,
+                   open_loop: bool = True, closed_loop: bool = True,
+                   batch_size: int = DEFAULT_BATCH, devices=None,
+                   progress: bool = False) -> SimResult:
+    """Indicators of many settings over one uninterrupted array ``df`` [pu], every
+    ``interval_s``, read between samples as ``numerics.input_interp`` (hold or linear) says.
 
     ``settings``: see ``stack_settings``. Returns a ``SimResult`` whose indicator fields are
     NumPy arrays [n_settings] (``measured_*`` are the record's, the same for all), equal to
-    ``simulate`` run setting by setting (tests: to 1e-12). ``batch_size`` settings run per
-    compiled call; ``devices`` (default all of ``jax.devices()``, or a list, or a
-    ``jax.sharding.Mesh`` with the one axis ``"batch"``) share each batch. ``mech``, ``grid``
-    and ``reference`` (the settings in service) are shared by all settings, and traced.
+    ``simulate_array`` run setting by setting (tests: to 1e-12), minutes outside the band
+    included. ``batch_size`` settings run per compiled call; ``devices`` (default all of
+    ``jax.devices()``, or a list, or a ``jax.sharding.Mesh`` with the one axis ``"batch"``)
+    share each batch. ``plant`` (a Plant or PlantConstants) is shared by all settings, traced.
     """
+    plant = constants_of(plant)
     p_all = stack_settings(settings)
-    df = validate_inputs(df, p_all, mech, interval_s)
+    df = validate_inputs(df, p_all, plant.actuator, interval_s)
     nxt, valid = sm.chunk_record(df, numerics.chunk_intervals)
-    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop, mech)
-    sm.run_inputs(GovernorParams(), cfg, mech=mech, grid=grid, reference=reference)  # checks
+    cfg = replace(sm.make_config(interval_s, numerics, mode, open_loop, closed_loop,
+                                 plant.actuator), band=True)
+    sm.check_plant(plant, cfg)
     mesh = _resolve_mesh(devices)
     n_dev = 1 if mesh is None else mesh.devices.size
     if batch_size < 1:
@@ -205,19 +215,19 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
     p_sh = _param_shardings(mesh)
     temp = _put(np.float64(temperature), rep)
     df0 = _put(np.float64(df[0]), rep)
-    consts = jax.tree_util.tree_map(lambda v: _put(np.float64(v), rep), (mech, grid, reference))
-    it = range(n_batches * nxt.shape[0])
+    consts = jax.tree_util.tree_map(lambda v: _put(np.float64(v), rep), plant)
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(it), desc="settings batches x chunks", unit="chunk", leave=False)
+        bar = tqdm(total=n_batches * nxt.shape[0], desc=f"{n} settings: batches x chunks",
+                   unit="chunk", leave=False)
     outs = []
     for b in range(n_batches):
         pb = GovernorParams(*[c[b * bs:(b + 1) * bs] for c in p_pad])
         pb = GovernorParams(*[_put(c, None if p_sh is None else getattr(p_sh, k))
                               for k, c in zip(GovernorParams._fields, pb)])
-        s = init(pb, df0, consts)
+        s = init(pb, temp, df0, consts)
         for i in range(nxt.shape[0]):
             # one chunk of input at a time (28 kB for 1 h of 1 s data): no copy of the record
             s = chunk(pb, temp, s, (_put(nxt[i], rep), _put(valid[i], rep)), consts)
@@ -226,12 +236,9 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
         outs.append(summary(s))
     if bar is not None:
         bar.close()
-    fields = {}
-    for k in SimResult._fields:
-        if k == "duration_s":
-            continue
-        fields[k] = np.concatenate([_fetch(getattr(o, k)) for o in outs])[:n]
-    return SimResult(**fields, duration_s=(df.size - 1) * interval_s)
+    fields = {k: np.concatenate([_fetch(o[k]) for o in outs])[:n] for k in NUMERIC_FIELDS}
+    return SimResult(**fields, duration_s=(df.size - 1) * interval_s,
+                     mode="exact" if mode == "exact" else "smooth")
 
 
 def result_table(settings, r: SimResult):
@@ -240,5 +247,5 @@ def result_table(settings, r: SimResult):
 
     p = stack_settings(settings)
     d = {k: v for k, v in zip(GovernorParams._fields, p)}
-    d.update({k: np.asarray(getattr(r, k)) for k in SimResult._fields if k != "duration_s"})
+    d.update({k: np.asarray(getattr(r, k)) for k in NUMERIC_FIELDS})
     return pd.DataFrame(d)

@@ -1,28 +1,41 @@
-"""The drivers of the scan (``govjax.sim.engine``): ``simulate`` (one setting, a whole record,
-its indicators), ``trace`` (time series over a window), ``simulate_traced`` (the whole run as
-one traceable function: jit, grad, jvp, vmap), and ``validate_inputs``, the one check of a
-driver's inputs that every driver (batch, time-parallel, segments, sensitivities) goes through.
+"""The drivers of the one scan (``govjax.sim.engine``) over one uninterrupted array of input.
+
+- ``run``: the host-side loop over a record's chunks, one compiled chunk reused, with a
+  progress bar; what the configuration records at the output samples goes to a callback
+  (rainflow counts, traces), never into a record-long array;
+- ``simulate_array``: one setting over one array, its indicators (``SimResult``);
+- ``trace_array``: time series over a window;
+- ``simulate_traced``: the whole run as one traceable function (jit, grad, jvp, vmap): the
+  building block of gradients, the tuner's proxy and fleets;
+- ``simulate_gvo``: the open-loop GVO at every output sample, traceable (calibration);
+- ``validate_inputs``: the one check of a driver's inputs.
+
+Records, their reading and their segments are ``govjax.sim.study``'s: its ``Study`` is what
+users and commands call; these functions take the scan's input as it is.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import replace
-from functools import partial
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple, Optional
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from ..model.governor import GovernorParams, Mechanics, validate_settings
-from ..model.grid import GridParams
 from ..model.numerics import Numerics
+from ..model.plant import PlantConstants, constants_of
 from . import indicators as mt
 from . import wear as wr
 from .engine import (F0, SimConfig, SimState, chunk_record, finalize, initial_state, is_traced,
-                     make_config, record_chunk, record_intervals, run_chunk, run_chunk_jit,
-                     run_chunk_wear, run_inputs)
+                     make_config, run_chunk, run_chunk_jit, run_inputs)
+
+
+SCAN_NUMERICS = Numerics(input_interp="linear")
+"""The default numerics of the array-level drivers here: their input is the scan's, already
+read (a ``Study`` decides the reading of a record and hands its numerics down)."""
 
 
 def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: float) -> np.ndarray:
@@ -55,7 +68,7 @@ def validate_inputs(df, params: GovernorParams, mech: Mechanics, interval_s: flo
     if not np.all(np.isfinite(df)):
         bad = int(np.flatnonzero(~np.isfinite(df))[0])
         raise ValueError(f"the frequency record has NaN/inf (first at sample {bad}); fill or "
-                         "interpolate gaps when loading (govjax.data.load_frequency)")
+                         "interpolate gaps when loading (govjax.data.read_frequency)")
     if np.max(np.abs(df)) > 0.02:
         raise ValueError("df must be a deviation in pu ((f - 50) / 50); got values up to "
                          f"{np.max(np.abs(df)):.3g} pu ({np.max(np.abs(df)) * 50:.3g} Hz): "
@@ -83,28 +96,93 @@ def as_record(df) -> np.ndarray:
 
 
 class SimResult(NamedTuple):
-    """Indicators of one run (floats; arrays with a leading axis for a batch of settings)."""
+    """The result of one run: the indicators of a setting over a record (floats; arrays with a
+    leading axis for a batch of settings), the same type from every entry and command.
+
+    ``duration_s`` is the time from the first sample to the last, summed over the segments
+    simulated (gaps excluded): (n - 1) x interval for one uninterrupted record of n samples.
+    """
 
     distance_pu: Any
+    """GV movement distance [pu of stroke = strokes] of the movements above the threshold."""
     movements: Any
+    """Movement amount (an integer in exact mode; the smooth count in smooth mode)."""
     raw_distance_pu: Any
+    """Sum of |dy| over all output samples, no threshold [pu]."""
     freq_mean_offset_hz: Any
+    """50 Hz minus the closed loop's mean frequency [Hz]."""
     freq_std_hz: Any
+    """Standard deviation of the closed loop's frequency [Hz], at the input samples."""
     measured_mean_offset_hz: Any
+    """50 Hz minus the mean of the input as the simulation reads it [Hz]."""
     measured_std_hz: Any
+    """Standard deviation of the input as the simulation reads it [Hz]."""
     duration_s: float
+    """First sample to last, summed over the simulated segments [s]."""
     freq_minutes_outside_band: Any = math.nan
     """Minutes of the closed loop's frequency outside 49.9-50.1 Hz, counted at the input
-    samples (NaN where not counted: ``SimConfig.band``)."""
+    samples (NaN where not counted)."""
     measured_minutes_outside_band: Any = math.nan
     """The same of the measured frequency, at the same readings."""
     damage_proxy: Any = math.nan
     """Smooth mode's differentiable proxy of the GVO's rainflow damage sum D_M [pu^M]
     (``indicators.damage_proxy_step``; NaN unless its exponent M was set)."""
+    wear: Optional[dict] = None
+    """Rainflow counts {"gvo": block, "power": block} (``wear.wear_dict``), when asked for."""
+    mode: str = "exact"
+    """The mode simulated ("exact" or "smooth")."""
+    segments: tuple = ()
+    """One dict per simulated segment (its start, samples, duration_s and indicators) when
+    long gaps split the record; empty for one uninterrupted record."""
+    skipped: tuple = ()
+    """Segments left out (shorter than the shortest simulated), each with the reason."""
+
+    def as_dict(self) -> dict:
+        """The indicators as a result's JSON has them: ``movements`` an integer in exact mode,
+        ``wear`` and ``segments`` where present."""
+        d = {k: getattr(self, k) for k in INDICATORS}
+        d["duration_s"] = self.duration_s
+        if self.mode == "exact" and np.ndim(self.movements) == 0 and \
+                math.isfinite(float(self.movements)):
+            d["movements"] = int(round(float(self.movements)))
+        if self.wear is not None:
+            d["wear"] = self.wear
+        if self.segments or self.skipped:
+            d["segments"] = dict(
+                simulated=len(self.segments), skipped=len(self.skipped),
+                merge="distance, amount, raw distance and minutes outside the band summed; "
+                      "frequency mean and std merged from each segment's count, mean and std; "
+                      "each segment simulated from the steady state at its own first sample",
+                per_segment=list(self.segments), skipped_segments=list(self.skipped))
+        return d
+
+
+_DATA = ("distance_pu", "movements", "raw_distance_pu", "freq_mean_offset_hz", "freq_std_hz",
+         "measured_mean_offset_hz", "measured_std_hz", "duration_s", "freq_minutes_outside_band",
+         "measured_minutes_outside_band", "damage_proxy")
+_META = ("wear", "mode", "segments", "skipped")
+
+
+def _flatten(r):
+    return tuple(getattr(r, k) for k in _DATA), tuple(getattr(r, k) for k in _META)
+
+
+def _unflatten(meta, data):
+    return SimResult(*data, *meta)
+
+
+# a pytree whose numbers are traced (jit, vmap, grad) and whose descriptions are static
+jax.tree_util.register_pytree_node(SimResult, _flatten, _unflatten)
+
+
+INDICATORS = ("distance_pu", "movements", "raw_distance_pu", "freq_mean_offset_hz",
+              "freq_std_hz", "measured_mean_offset_hz", "measured_std_hz",
+              "freq_minutes_outside_band", "measured_minutes_outside_band")
+"""The indicator fields of a ``SimResult`` that a JSON result prints."""
 
 
 def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
-    """The indicators of a finished state (``engine.finalize``, or merged chunks)."""
+    """The indicators of a finished state (``engine.finalize``)."""
     nan = jnp.nan
     band = _band_minutes(cfg, s)
     dist, amount, raw = cfg.indicators.summary(s.mov) if cfg.open_loop else (nan, nan, nan)
@@ -115,7 +193,8 @@ def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
         off = std = nan
     mmean, mstd = mt.mean_std(s.meas)
     dmg = cfg.indicators.damage(s.mov) if cfg.open_loop else nan
-    return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s, *band, dmg)
+    return SimResult(dist, amount, raw, off, std, -mmean, mstd, duration_s, *band, dmg,
+                     mode=cfg.step.mode if cfg.step.mode == "exact" else "smooth")
 
 
 def _band_minutes(cfg: SimConfig, s: SimState) -> tuple:
@@ -140,117 +219,118 @@ def check_mode(mode: str, temperature) -> None:
                              "corners' width, e.g. 1e-6)")
 
 
-def _prepare(df, interval_s, numerics, params=GovernorParams(), mech=Mechanics()):
-    """``validate_inputs``, then the record as chunks of input intervals (``chunk_record``)."""
-    df = validate_inputs(df, params, mech, interval_s)
-    return df, chunk_record(df, numerics.chunk_intervals)
-
-
-def _advance(ri, cfg, s, nxt, valid, progress=False, desc="simulating"):
-    it = range(nxt.shape[0])
-    if progress and nxt.shape[0] > 1:
+def _bar(n: int, progress: bool, desc: str):
+    it = range(n)
+    if progress and n > 1:
         from tqdm.auto import tqdm
 
         it = tqdm(it, desc=desc, unit="chunk", leave=False)
-    for i in it:
-        s = run_chunk_jit(ri, s, (jnp.asarray(nxt[i]), jnp.asarray(valid[i])), cfg)
-    return s
+    return it
 
 
-def simulate(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
-             numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
-             grid: GridParams = GridParams(), mode: str = "exact", temperature: float = 0.0,
-             open_loop: bool = True, closed_loop: bool = True, progress: bool = False,
-             reference: GovernorParams = GovernorParams(), wear=False,
-             damage_exponent: float = 0.0) -> SimResult:
-    """Simulate one setting over a record of frequency deviations ``df`` [pu], every ``interval_s``.
+def run(df: np.ndarray, params: GovernorParams, cfg: SimConfig, plant: PlantConstants, *,
+        chunk_intervals: int, temperature=0.0, progress: bool = False, desc: str = "simulating",
+        on_outputs: Optional[Callable] = None):
+    """The host-side loop of one run over the (checked) array ``df``: from the steady state at
+    ``df[0]``, chunk after chunk of one compiled function. ``on_outputs(outputs, keep)`` gets
+    each chunk's recorded outputs ({name: [chunk * n_out]}) and which of them are real (the
+    last chunk is padded). Returns the finished state (``engine.finalize``)."""
+    nxt, valid = chunk_record(df, chunk_intervals)
+    ri = run_inputs(params, cfg, temperature, plant)
+    s = initial_state(cfg, df[0], ri)
+    for i in _bar(nxt.shape[0], progress, desc):
+        s, outs = run_chunk_jit(ri, s, (jnp.asarray(nxt[i]), jnp.asarray(valid[i])), cfg)
+        if on_outputs is not None:
+            on_outputs({k: np.asarray(v) for k, v in outs.items()},
+                       np.repeat(np.asarray(valid[i]), cfg.n_out))
+    return finalize(cfg, s)
 
-    Returns the movement indicators of the open-loop governor and the statistics of the
-    closed-loop frequency (both accumulated inside the scan), with the minutes outside
-    49.9-50.1 Hz. ``wear``: True (or a ``wear.WearSpec``) adds the rainflow counts of the GVO
-    and of the unit's power (``WearSimResult.wear``, see ``wear_spec``); ``damage_exponent``
-    M > 0 in smooth mode adds the differentiable damage proxy (``SimResult.damage_proxy``). ``reference``: the settings in
-    service when ``df`` was measured (the grid inverse's reference governor; default Table 1).
-    ``mech`` and ``grid`` are traced: a new value does not recompile.
 
-    >>> import numpy as np, govjax
-    >>> t = np.arange(601.0)
-    >>> df = 0.00035 * np.sin(2 * np.pi * t / 60)
-    >>> r = govjax.simulate(df)
-    >>> round(float(r.distance_pu), 3) > 0
-    True
-    """
+def simulate_array(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
+                   numerics: Numerics = SCAN_NUMERICS, plant=PlantConstants(),
+                   mode: str = "exact", temperature: float = 0.0, open_loop: bool = True,
+                   closed_loop: bool = True, progress: bool = False, wear=None,
+                   damage_exponent: float = 0.0) -> SimResult:
+    """One setting over one uninterrupted array of deviations ``df`` [pu], sampled every
+    ``interval_s`` and read between samples as ``numerics.input_interp`` (``hold`` or
+    ``linear``) says. The movement indicators of the open-loop governor and the statistics of
+    the closed-loop frequency, accumulated in the scan, with the minutes outside 49.9-50.1 Hz;
+    ``wear`` (a ``wear.WearSpec``, or True) adds the rainflow counts of the GVO and of the
+    unit's power; ``damage_exponent`` M >= 1 in smooth mode the differentiable damage proxy.
+    ``plant``: a Plant or PlantConstants (traced: a new value does not recompile)."""
     check_mode(mode, temperature)
-    df, (nxt, valid) = _prepare(df, interval_s, numerics, params, mech)
-    cfg = replace(make_config(interval_s, numerics, mode, open_loop, closed_loop, mech),
-                  band=True)
+    plant = constants_of(plant)
+    df = validate_inputs(df, params, plant.actuator, interval_s)
+    cfg = replace(make_config(interval_s, numerics, mode, open_loop, closed_loop,
+                              plant.actuator), band=True)
     if damage_exponent:
         cfg = with_damage_proxy(cfg, damage_exponent)
     spec = wear_spec(wear, numerics)
+    counts = None
     if spec is not None:
-        cfg = _wear_config(cfg)
-    ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
-    s = initial_state(cfg, df[0], grid)
-    if spec is None:
-        s = _advance(ri, cfg, s, nxt, valid, progress)
-    else:
-        s, counts = _advance_wear(ri, cfg, s, nxt, valid, spec, progress)
-    s = finalize(cfg, s)
-    r = jax.tree_util.tree_map(
-        lambda v: float(v) if isinstance(v, jax.Array) else v,
-        summarize(cfg, s, (df.size - 1) * interval_s))
-    if spec is None:
+        if not open_loop:
+            raise ValueError("wear counts need the open-loop governor (open_loop=True)")
+        cfg = cfg.recording("y_open", "power")
+        counts = _RainflowPair(spec)
+    s = run(df, params, cfg, plant, chunk_intervals=numerics.chunk_intervals,
+            temperature=temperature, progress=progress,
+            desc="simulating (wear)" if spec else "simulating",
+            on_outputs=None if counts is None else counts.feed)
+    r = jax.tree_util.tree_map(lambda v: float(v) if isinstance(v, jax.Array) else v,
+                               summarize(cfg, s, (df.size - 1) * interval_s))
+    if counts is None:
         return r
-    return WearSimResult(*r, wear=_wear_block(counts, spec, numerics, grid))
+    return r._replace(wear=counts.result(numerics, plant.grid))
 
 
-def trace(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0,
-          duration_s: float = 3600.0, interval_s: float = 1.0, numerics: Numerics = Numerics(),
-          mech: Mechanics = Mechanics(), grid: GridParams = GridParams(), mode: str = "exact",
-          temperature: float = 0.0, reference: GovernorParams = GovernorParams()) -> dict:
+def trace_array(df, params: GovernorParams = GovernorParams(), *, start_s: float = 0.0,
+                duration_s: float = 3600.0, interval_s: float = 1.0,
+                numerics: Numerics = SCAN_NUMERICS, plant=PlantConstants(), mode: str = "exact",
+                temperature: float = 0.0) -> dict:
     """Time series at the output step over a window (e.g. an hour, paper Figures 4 and 8).
 
-    The record is simulated from its start (so the window starts from the true state); only
-    the window's samples are stored. Returns numpy arrays: ``t_s`` (from the record's start),
-    ``f_meas_hz``, ``y_open`` (GVO driven by the measured frequency), ``y_ref`` (defaults),
-    ``y_cl`` and ``f_cl_hz`` (closed loop) and ``dpl`` (load disturbance, pu). ``y_ref`` is the
-    reference governor's (``reference``, the settings in service).
+    The array is simulated from its start (so the window starts from the true state); only
+    the window's samples are kept. Returns numpy arrays: ``t_s`` (from the array's start),
+    ``f_meas_hz``, ``y_open`` (GVO driven by the measured frequency), ``y_ref`` (the settings in
+    service), ``y_cl`` and ``f_cl_hz`` (closed loop) and ``dpl`` (load disturbance, pu).
     """
     check_mode(mode, temperature)
-    df = validate_inputs(df, params, mech, interval_s)
+    plant = constants_of(plant)
+    df = validate_inputs(df, params, plant.actuator, interval_s)
     i0 = int(round(start_s / interval_s))
     n_win = int(round(duration_s / interval_s))
     if i0 < 0 or n_win < 1 or i0 + n_win >= df.size:
         raise ValueError(f"window {start_s} s + {duration_s} s is outside the record "
                          f"(0 to {(df.size - 1) * interval_s} s)")
-    cfg = make_config(interval_s, numerics, mode, True, True, mech)
-    ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
-    s = initial_state(cfg, df[0], grid)
+    cfg = make_config(interval_s, numerics, mode, True, True, plant.actuator)
+    rcfg = cfg.recording("df_meas", "y_open", "y_ref", "y_cl", "df_cl", "dpl")
+    ri = run_inputs(params, cfg, temperature, plant)
+    s = initial_state(cfg, df[0], ri)
     if i0 > 0:
-        _, (nxt, valid) = _prepare(df[: i0 + 1], interval_s, numerics)
-        s = _advance(ri, cfg, s, nxt, valid)
-    rcfg = replace(cfg, record=True)
+        nxt, valid = chunk_record(df[: i0 + 1], numerics.chunk_intervals)
+        for i in range(nxt.shape[0]):
+            s, _ = run_chunk_jit(ri, s, (jnp.asarray(nxt[i]), jnp.asarray(valid[i])), cfg)
     xs = (jnp.asarray(df[i0 + 1: i0 + n_win + 1]), jnp.ones(n_win, bool))
-    _, out = record_chunk(ri, s, xs, rcfg)
+    _, out = run_chunk_jit(ri, s, xs, rcfg)
     out = {k: np.asarray(v) for k, v in out.items()}
     n = out["df_meas"].size
-    res = dict(t_s=(i0 + np.arange(n) / cfg.n_out) * interval_s,
-               f_meas_hz=F0 * (1 + out["df_meas"]), y_open=out["y_open"], y_ref=out["y_ref"],
-               y_cl=out["y_cl"], f_cl_hz=F0 * (1 + out["df_cl"]), dpl=out["dpl"])
-    return res
+    return dict(t_s=(i0 + np.arange(n) / cfg.n_out) * interval_s,
+                f_meas_hz=F0 * (1 + out["df_meas"]), y_open=out["y_open"], y_ref=out["y_ref"],
+                y_cl=out["y_cl"], f_cl_hz=F0 * (1 + out["df_cl"]), dpl=out["dpl"])
 
 
 def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0, *,
                     chunk_intervals: int = 3600, checkpoint: bool = False,
-                    mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
-                    reference: GovernorParams = GovernorParams()) -> SimResult:
-    """Whole-run simulation as one traceable function (jit, grad, jvp, vmap over params and
-    over the traced constants ``mech``, ``grid`` and ``reference``, as in ``simulate``).
+                    plant=PlantConstants(), stacked: bool = True) -> SimResult:
+    """Whole-run simulation as one traceable function (jit, grad, jvp, vmap over ``params``,
+    over the traced ``plant`` constants and over ``df``).
 
     The record is reshaped to [n_chunks, chunk] and scanned chunk by chunk; with
     ``checkpoint=True`` each chunk is rematerialised in reverse mode, so memory grows with
     n_chunks + chunk instead of their product (choose chunk ~ sqrt(n) for sqrt growth).
+    ``stacked=False``: the arrangement for a vmap over settings (``engine._interval``).
     """
+    plant = constants_of(plant)
     df = jnp.asarray(df, jnp.float64)
     n = df.shape[0] - 1
     chunk = max(1, min(chunk_intervals, n))
@@ -258,77 +338,53 @@ def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0,
     pad = n_chunks * chunk - n
     nxt = jnp.concatenate([df[1:], jnp.full((pad,), df[-1])]).reshape(n_chunks, chunk)
     valid = jnp.concatenate([jnp.ones(n, bool), jnp.zeros(pad, bool)]).reshape(n_chunks, chunk)
-    ri = run_inputs(params, cfg, temperature, mech=mech, grid=grid, reference=reference)
+    ri = run_inputs(params, cfg, temperature, plant)
 
-    body = partial(run_chunk, ri, cfg, checkpoint_intervals=checkpoint)
+    def body(s, xs):
+        return run_chunk(ri, cfg, s, xs, stacked=stacked, checkpoint_intervals=checkpoint)[0]
+
     if checkpoint:
         # two levels: chunk carries in the outer scan, interval carries inside a chunk. Each
         # loop's state stays small (XLA's CPU backend runs large-state while loops on a much
         # slower path), at the price of one more forward recomputation.
         body = jax.checkpoint(body)
 
-    def outer(s, xs):
-        return body(s, xs), None
-
-    s, _ = jax.lax.scan(outer, initial_state(cfg, df[0], ri.grid), (nxt, valid))
-    s = finalize(cfg, s)
-    return summarize(cfg, s, n * cfg.n_sub * cfg.step.dt)
-
-
-def result_dict(r: SimResult) -> dict:
-    d = dict(distance_pu=r.distance_pu, movements=r.movements,
-             raw_distance_pu=r.raw_distance_pu, freq_mean_offset_hz=r.freq_mean_offset_hz,
-             freq_std_hz=r.freq_std_hz, measured_mean_offset_hz=r.measured_mean_offset_hz,
-             measured_std_hz=r.measured_std_hz, duration_s=r.duration_s,
-             freq_minutes_outside_band=r.freq_minutes_outside_band,
-             measured_minutes_outside_band=r.measured_minutes_outside_band)
-    if getattr(r, "wear", None) is not None:
-        d["wear"] = r.wear
-    return d
+    s, _ = jax.lax.scan(lambda s, xs: (body(s, xs), None), initial_state(cfg, df[0], ri),
+                        (nxt, valid))
+    return summarize(cfg, finalize(cfg, s), n * cfg.n_sub * cfg.step.dt)
 
 
 def simulate_gvo(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
-                 numerics: Numerics = Numerics(), mech: Mechanics = Mechanics(),
+                 numerics: Numerics = SCAN_NUMERICS, mech: Mechanics = Mechanics(),
                  mode: str = "exact", temperature=0.0) -> jnp.ndarray:
     """The open-loop governor's GVO [pu of stroke] driven by the measured ``df`` [pu] (paper
     Figure 4), sampled at the output step: sample j is the GVO at t = j * output_step [s] from
-    the record's start, (n - 1) * interval_s / output_step samples for n input samples. No
-    grid: the governor under study alone, in open loop.
+    the record's start, (n - 1) * interval_s / output_step samples for n input samples, from the
+    steady state at ``df[0]``. No grid: the governor under study alone, in open loop.
 
     For calibration against a measured GVO: a jit-compatible function of ``df``, ``params``,
     ``mech`` and ``temperature``, differentiable (``jax.grad``, ``jvp``) with respect to the
     settings and the actuator in smooth mode (and where defined in exact mode). It runs the
-    simulator's engine in record mode (the one scan, open loop only) and keeps every sample,
-    and reverse mode stores every integration step: meant for short records (hours), not for
-    the weeks that ``simulate`` accumulates (each interval is rematerialised in reverse mode:
-    one stored state per input interval). The actuator is checked where its values are concrete;
-    traced, a delay beyond ``numerics.max_delay`` is held at that maximum.
+    one scan, open loop only, recording the GVO; reverse mode stores one state per input
+    interval (each interval is rematerialised): meant for short records (hours), not for
+    the weeks that a simulation accumulates. The actuator is checked where its values are
+    concrete; traced, a delay beyond ``numerics.max_delay`` is held at that maximum.
     """
     if not is_traced(df):
         validate_inputs(df, GovernorParams(), Mechanics(), interval_s)
     if not (is_traced(params) or is_traced(mech)):
         validate_settings(params, mech)
-    cfg = replace(make_config(interval_s, numerics, mode, True, False, mech), record=True)
+    cfg = make_config(interval_s, numerics, mode, True, False, mech).recording("y_open")
     df = jnp.asarray(df, jnp.float64)
-    ri = run_inputs(params, cfg, temperature, mech=mech)
+    ri = run_inputs(params, cfg, temperature, PlantConstants(actuator=mech))
     xs = (df[1:], jnp.ones(df.shape[0] - 1, bool))
-    # one carry per interval is kept for reverse mode (each interval recomputed)
-    _, outs = record_intervals(ri, cfg, initial_state(cfg, df[0], ri.grid), xs,
-                               checkpoint=True)
+    _, outs = run_chunk(ri, cfg, initial_state(cfg, df[0], ri), xs, checkpoint_intervals=True)
     return outs["y_open"].reshape(-1)
 
 
-
-WearSimResult = NamedTuple("WearSimResult", [(k, Any) for k in SimResult._fields]
-                           + [("wear", dict)])
-WearSimResult.__doc__ = """``SimResult``'s fields (same names, same order), then ``wear``:
-{"gvo": block, "power": block}, each ``wear.wear_dict`` (cycles, damage_sum, range_histogram,
-threshold_pu, signal)."""
-
-
 def wear_spec(wear, numerics: Numerics):
-    """The rainflow spec that ``simulate``'s ``wear`` asks for: None (False), the numerics'
-    threshold with the default exponents (True), or the ``wear.WearSpec`` given."""
+    """The rainflow spec that ``wear`` asks for: None (False/None), the numerics' threshold
+    with the default exponents (True), or the ``wear.WearSpec`` given."""
     if wear is False or wear is None:
         return None
     if wear is True:
@@ -348,38 +404,37 @@ def with_damage_proxy(cfg: SimConfig, exponent: float) -> SimConfig:
     return replace(cfg, indicators=mt.indicators_for("smooth", damage_exponent=exponent))
 
 
-def _wear_config(cfg: SimConfig) -> SimConfig:
-    if not (cfg.open_loop and cfg.fast):
-        raise ValueError("wear counts need the open-loop governor (open_loop=True)")
-    return replace(cfg, wear=True)
+class _RainflowPair:
+    """The rainflow counts of the GVO and of the unit's power, fed chunk by chunk with the
+    residue carried: only one chunk of samples is ever held. Both start from the steady state
+    of the run (its first recorded sample)."""
 
+    def __init__(self, spec: wr.WearSpec):
+        self.spec = spec
+        self.gvo = self.power = None
 
-def _advance_wear(ri, cfg, s, nxt, valid, spec, progress=False):
-    """``_advance`` that also counts the rainflow cycles of each chunk's GVO and unit power at
-    the output step, carrying the residue: only one chunk of samples is ever held. Returns
-    (state, (GVO count, power count)), both from the steady state 0 at the record's start."""
-    it = range(nxt.shape[0])
-    if progress and nxt.shape[0] > 1:
-        from tqdm.auto import tqdm
+    def feed(self, outs: dict, keep: np.ndarray) -> None:
+        y, pw = outs["y_open"][keep], outs["power"][keep]
+        if self.gvo is None:
+            if y.size == 0:
+                return
+            self.gvo, self.power = (wr.rainflow_init(self.spec, float(y[0])),
+                                    wr.rainflow_init(self.spec, float(pw[0])))
+        self.gvo = wr.rainflow_feed(self.gvo, y, self.spec)
+        self.power = wr.rainflow_feed(self.power, pw, self.spec)
 
-        it = tqdm(it, desc="simulating (wear)", unit="chunk", leave=False)
-    cy, cp = wr.rainflow_init(spec, 0.0), wr.rainflow_init(spec, 0.0)
-    for i in it:
-        s, y, pw = run_chunk_wear(ri, s, (jnp.asarray(nxt[i]), jnp.asarray(valid[i])), cfg)
-        keep = np.asarray(valid[i])
-        cy = wr.rainflow_feed(cy, np.asarray(y)[keep], spec)
-        cp = wr.rainflow_feed(cp, np.asarray(pw)[keep], spec)
-    return s, (wr.rainflow_finish(cy, spec), wr.rainflow_finish(cp, spec))
-
-
-def _wear_block(counts, spec, numerics: Numerics, grid: GridParams) -> dict:
-    step = numerics.output_step
-    return dict(
-        gvo=wr.wear_dict(counts[0], spec,
-                         "guide-vane opening of the governor under study driven by the "
-                         f"measured frequency [pu of stroke], sampled every {step:g} s from its "
-                         "steady state at the record's start"),
-        power=wr.wear_dict(counts[1], spec,
-                           "the unit's mechanical power from that opening, (1 - Tw s) / "
-                           f"(1 + 0.5 Tw s) with Tw = {float(grid.tw):g} s [pu of the unit's "
-                           f"rating], sampled every {step:g} s; the same threshold in pu"))
+    def result(self, numerics: Numerics, grid) -> dict:
+        spec = self.spec
+        if self.gvo is None:
+            self.gvo = self.power = wr.rainflow_init(spec, 0.0)
+        step = numerics.output_step
+        return dict(
+            gvo=wr.wear_dict(wr.rainflow_finish(self.gvo, spec), spec,
+                             "guide-vane opening of the governor under study driven by the "
+                             f"measured frequency [pu of stroke], sampled every {step:g} s from "
+                             "its steady state at the record's first sample"),
+            power=wr.wear_dict(wr.rainflow_finish(self.power, spec), spec,
+                               "the unit's mechanical power from that opening, (1 - Tw s) / "
+                               f"(1 + 0.5 Tw s) with Tw = {float(grid.tw):g} s [pu of the "
+                               f"unit's rating], sampled every {step:g} s; the same threshold "
+                               "in pu"))

@@ -40,7 +40,7 @@ For gradients and batched sweeps the same chunk body runs inside one ``lax.scan`
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from typing import Any, NamedTuple, Optional
 
@@ -52,8 +52,9 @@ from ..model import governor as gv
 from ..model import grid as gr
 from ..model.governor import GovernorParams, Mechanics
 from ..model.grid import GridParams
-from ..model.loop import closed_loop_step, grid_inverse_step, plant_grid_step
+from ..model.loop import grid_inverse_step, plant_grid_step
 from ..model.numerics import TD_MAX_S, Numerics
+from ..model.plant import PlantConstants, constants_of
 from . import indicators as mt
 
 INTERPS = ("hold", "linear")
@@ -67,9 +68,18 @@ UNROLL = 1
 F0 = 50.0
 
 
+OUTPUTS = ("df_meas", "y_open", "power", "y_ref", "y_cl", "df_cl", "dpl")
+"""What a scan can record at every output sample (``SimConfig.outputs``): the measured
+frequency deviation [pu], the open-loop GVO [pu of stroke], the unit's power from it [pu of its
+rating], the reference governor's GVO, the closed loop's GVO and frequency deviation [pu], and
+the load disturbance [pu]."""
+OPEN_OUTPUTS = ("y_open", "power")
+CLOSED_OUTPUTS = ("y_ref", "y_cl", "df_cl", "dpl")
+
+
 @dataclass(frozen=True)
 class SimConfig:
-    """Static configuration of one compiled scan."""
+    """Static configuration of one compiled scan (part of its key)."""
 
     step: gv.StepConfig
     """The step of every governor of the scan; in smooth mode the reference governor is
@@ -81,13 +91,9 @@ class SimConfig:
     """The movement indicators of the mode (``indicators.indicators_for``)."""
     open_loop: bool
     closed_loop: bool
-    record: bool = False
-    fast: bool = True
-    """Run the rearranged loop ``_interval_fast`` (False: the plain ``_interval``, same
-    results; kept for comparisons). Part of the jit cache key, being static."""
-    wear: bool = False
-    """Also emit, at every output sample, the open-loop GVO and the unit's power from it
-    (``run_chunk_wear``: the rainflow counts of ``govjax.sim.wear``); needs the fast loop."""
+    outputs: tuple = ()
+    """What is recorded at every output sample (names of ``OUTPUTS``, in that order); empty:
+    indicators only. Wear counts record ("y_open", "power"), traces all."""
     band: bool = False
     """Also count the input samples at which the closed-loop and the measured frequency are
     outside the band ``indicators.BAND_HZ`` (``indicators.BandCount``)."""
@@ -95,6 +101,18 @@ class SimConfig:
     @property
     def n_out(self) -> int:
         return self.n_sub // self.m_out
+
+    def recording(self, *names) -> "SimConfig":
+        """This configuration recording ``names`` (of ``OUTPUTS``) at every output sample."""
+        bad = [n for n in names if n not in OUTPUTS]
+        if bad:
+            raise ValueError(f"unknown outputs {bad}; choose from {OUTPUTS}")
+        need_open = [n for n in names if n in OPEN_OUTPUTS and not self.open_loop]
+        need_closed = [n for n in names if n in CLOSED_OUTPUTS and not self.closed_loop]
+        if need_open or need_closed:
+            raise ValueError(f"outputs {need_open + need_closed} need the "
+                             + ("open loop" if need_open else "closed loop"))
+        return replace(self, outputs=tuple(n for n in OUTPUTS if n in names))
 
 
 def _ratio(a: float, b: float, what: str) -> int:
@@ -107,16 +125,20 @@ def _ratio(a: float, b: float, what: str) -> int:
 
 def make_config(interval_s: float, numerics: Numerics = Numerics(), mode: str = "exact",
                 open_loop: bool = True, closed_loop: bool = True,
-                mech: "gv.Mechanics | None" = None) -> SimConfig:
+                mech: "gv.Mechanics | None" = None, interp: Optional[str] = None) -> SimConfig:
     """The static configuration of a scan over a record sampled every ``interval_s`` [s];
-    raises ValueError for numerics that do not fit together. The plant's constants are not
+    raises ValueError for numerics that do not fit together. ``interp``: what the scan does
+    between its input samples, ``hold`` or ``linear`` (default ``numerics.input_interp``; a
+    record's reading decides it, ``govjax.data.reading``). The plant's constants are not
     part of it: they go to ``run_inputs``. The delay buffer holds ``numerics.max_delay``; when
     that is None, the delay of ``mech`` rounded up (``StepConfig.for_delay``), or ``TD_MAX_S``
     without an actuator or with a traced one (a caller that traces the delay must size the
     buffer for it)."""
-    if numerics.input_interp not in INTERPS:
-        raise ValueError(f"input_interp must be one of {INTERPS} in the scan "
-                         f"(change-point is applied when loading), got {numerics.input_interp!r}")
+    interp = numerics.input_interp if interp is None else interp
+    if interp not in INTERPS:
+        raise ValueError(f"the scan's input between samples must be one of {INTERPS}, got "
+                         f"{interp!r} (a record's reading decides auto and change-point: "
+                         "govjax.data.reading.decide)")
     if numerics.max_delay is None and mech is not None and not is_traced(mech):
         td = float(mech.td)
         if td > TD_MAX_S:
@@ -140,7 +162,7 @@ def make_config(interval_s: float, numerics: Numerics = Numerics(), mode: str = 
                          f"{interval_s} s (e.g. 0.1, 0.2, 0.5 or 1 s for 1 s data)")
     if numerics.threshold < 0:
         raise ValueError(f"threshold = {numerics.threshold} must be >= 0 pu")
-    return SimConfig(step, n_sub, m_out, numerics.input_interp,
+    return SimConfig(step, n_sub, m_out, interp,
                      mt.indicators_for(mode, numerics.threshold, numerics.stop_tol), open_loop,
                      closed_loop)
 
@@ -161,30 +183,8 @@ class SimState(NamedTuple):
     loop: Optional[ClosedLoop]
     freq: Optional[mt.Moments]   # simulated frequency deviation [Hz]
     meas: mt.Moments             # measured frequency deviation [Hz]
-    unit: Any = None             # the unit's turbine lag state on the open-loop GVO (cfg.wear)
+    unit: Any = None             # the unit's turbine lag state on the open-loop GVO ("power")
     band: Any = None             # samples outside the frequency band (cfg.band)
-
-
-def initial_state(cfg: SimConfig, df0, grid: GridParams) -> SimState:
-    """Steady state at the record's first sample df0 [pu] (``grid``: its damping D sets the
-    grid inverse's initial net power)."""
-    df0 = jnp.asarray(df0, jnp.float64)
-    z = jnp.zeros((), jnp.float64)
-    loop = None
-    if cfg.closed_loop:
-        # the pole of the grid inverse starts at the net power that holds df0 steady
-        loop = ClosedLoop(gv.initial_state(cfg.step), z, grid.d * df0,
-                          gv.initial_state(cfg.step), z, df0)
-    return SimState(
-        df0,
-        gv.initial_state(cfg.step) if cfg.open_loop else None,
-        cfg.indicators.init() if cfg.open_loop else None,
-        loop,
-        mt.moments_init() if cfg.closed_loop else None,
-        mt.moments_init(),
-        jnp.zeros((), jnp.float64) if (cfg.wear and cfg.open_loop) else None,
-        mt.band_init() if cfg.band else None,
-    )
 
 
 class RunInputs(NamedTuple):
@@ -206,52 +206,66 @@ def is_traced(tree) -> bool:
     return any(isinstance(v, jax.core.Tracer) for v in jax.tree_util.tree_leaves(tree))
 
 
-def run_inputs(p: GovernorParams, cfg: SimConfig, temperature=0.0, *,
-               mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
-               reference: GovernorParams = GovernorParams()) -> RunInputs:
-    """The traced inputs of a run: ``p`` the settings under study, ``reference`` the settings
-    of the grid inverse's reference governor, ``mech`` the actuator and ``grid`` the plant and
-    grid. Concrete constants are checked here (ValueError naming the problem)."""
-    if not is_traced((mech, grid)):
-        gv.check_mechanics(mech, cfg.step)
-        gv.validate_settings(GovernorParams(), mech)
-        gr.validate_grid(grid)
-    if not is_traced(reference):
+def check_plant(plant: PlantConstants, cfg: SimConfig) -> None:
+    """ValueError naming the problem for concrete constants the scan cannot simulate (traced
+    ones are the caller's to check before tracing)."""
+    if not is_traced((plant.actuator, plant.grid)):
+        gv.check_mechanics(plant.actuator, cfg.step)
+        gv.validate_settings(GovernorParams(), plant.actuator)
+        gr.validate_grid(plant.grid)
+    if not is_traced(plant.reference):
         try:
-            gv.validate_settings(reference)
+            gv.validate_settings(plant.reference)
         except ValueError as e:
-            raise ValueError(f"reference governor: {e}") from None
+            raise ValueError(f"reference governor (the settings in service): {e}") from None
+
+
+def run_inputs(p: GovernorParams, cfg: SimConfig, temperature=0.0,
+               plant: PlantConstants = PlantConstants()) -> RunInputs:
+    """The traced inputs of a run: ``p`` the settings under study, ``plant`` the settings in
+    service (the grid inverse's reference governor), the actuator and the plant and grid.
+    Concrete constants are checked here (ValueError naming the problem)."""
+    plant = constants_of(plant)
+    check_plant(plant, cfg)
     p = gv.as_jnp(p)
-    ref = gv.as_jnp(reference)
-    mech = Mechanics(*[jnp.asarray(v, jnp.float64) for v in mech])
-    grid = gr.traced(grid)
+    ref = gv.as_jnp(plant.reference)
+    mech = Mechanics(*[jnp.asarray(v, jnp.float64) for v in plant.actuator])
+    grid = gr.traced(plant.grid)
     return RunInputs(p, gv.coefficients(p, cfg.step), ref, gv.coefficients(ref, cfg.step),
                      gv.mech_coefficients(mech, cfg.step), grid,
                      gr.coefficients(grid, cfg.step.dt), jnp.asarray(temperature, jnp.float64))
 
 
-def _substep(ri: RunInputs, cfg: SimConfig, s: SimState, df_meas, df_next, sample_out: bool,
-             valid):
-    """One integration step of every system in the scan. Returns (state, recorded outputs)."""
-    open_, mov, loop = s.open, s.mov, s.loop
-    out = {"df_meas": df_meas} if (sample_out and cfg.record) else None
-    if cfg.open_loop:
-        open_, y = gv.governor_step(ri.p, ri.c, open_, -df_meas, cfg.step, ri.mc, ri.temperature)
-        if sample_out:
-            mov = cfg.indicators.step(mov, y, valid, ri.temperature)
-        if out is not None:
-            out["y_open"] = y
+def _plant_at_rest(y0, gc: gr.GridCoeffs):
+    """The plant's lag state r with the GVO held at y0: q = r + b y0 = y0."""
+    return (1.0 - gc.b_plant) * y0
+
+
+def initial_state(cfg: SimConfig, df0, ri: RunInputs) -> SimState:
+    """The steady state at the record's first sample df0 [pu] (docs/model.md section 5): every
+    governor at the opening that -df0 asks of it (``governor.steady_state``), each plant at
+    rest at its governor's opening, the grid inverse's pole at the net power D df0 that holds
+    df0 steady, and the closed loop at df0 with the load that the reference governor's power
+    then implies. A record that starts off 50 Hz thus starts without a transient."""
+    df0 = jnp.asarray(df0, jnp.float64)
+    by, T = ri.mc.by, ri.temperature
+
+    def at_rest(p):
+        return gv.steady_state(p, cfg.step, -df0, by, T)
+
+    open_ = at_rest(ri.p) if cfg.open_loop else None
+    loop = None
     if cfg.closed_loop:
-        ref, y_ref = gv.governor_step(ri.ref, ri.ref_c, loop.ref, -df_meas, cfg.step, ri.mc,
-                                      ri.temperature)
-        q_ref, w_f, dpl = grid_inverse_step(loop.q_ref, loop.w_f, y_ref, df_meas, df_next,
-                                            ri.grid, ri.gc)
-        gov, q, df, y_cl = closed_loop_step(ri.p, ri.c, loop.gov, loop.q, loop.df, dpl, cfg.step,
-                                            ri.mc, ri.grid, ri.gc, ri.temperature)
-        if out is not None:
-            out.update(y_ref=y_ref, y_cl=y_cl, df_cl=loop.df, dpl=dpl)
-        loop = ClosedLoop(ref, q_ref, w_f, gov, q, df)
-    return s._replace(open=open_, mov=mov, loop=loop), out
+        ref, gov = at_rest(ri.ref), at_rest(ri.p)
+        loop = ClosedLoop(ref, _plant_at_rest(ref.z, ri.gc), ri.grid.d * df0, gov,
+                          _plant_at_rest(gov.z, ri.gc), df0)
+    power = "power" in cfg.outputs
+    return SimState(
+        df0, open_, cfg.indicators.init(open_.z) if cfg.open_loop else None, loop,
+        mt.moments_init() if cfg.closed_loop else None, mt.moments_init(),
+        _plant_at_rest(open_.z, ri.gc) if power else None,
+        mt.band_init() if cfg.band else None,
+    )
 
 
 def _interval_start(cfg: SimConfig, s: SimState, xs):
@@ -276,26 +290,6 @@ def _interval_start(cfg: SimConfig, s: SimState, xs):
     return s._replace(meas=meas, freq=freq), f1, valid, value
 
 
-def _interval(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
-    """All integration steps of one input interval [t_i, t_{i+1})."""
-    s, f1, valid, value = _interval_start(cfg, s, xs)
-
-    def step(s, jj, sample):
-        return _substep(ri, cfg, s, value(jj), value(jj + 1), sample, valid)
-
-    def block(s, b):
-        # m_out steps; the first is an output sample, the others an inner scan
-        base = b * cfg.m_out
-        s, out = step(s, base, True)
-        if cfg.m_out > 1:
-            s, _ = jax.lax.scan(lambda s, j: (step(s, base + j, False)[0], None), s,
-                                jnp.arange(1, cfg.m_out), unroll=UNROLL)
-        return s, out
-
-    s, outs = jax.lax.scan(block, s, jnp.arange(cfg.n_out))
-    return s._replace(f_prev=f1), outs
-
-
 def _stack(trees):
     return jax.tree_util.tree_map(lambda *a: jnp.stack(a, axis=-1), *trees)
 
@@ -313,33 +307,33 @@ def _lane_groups(cfg: SimConfig, stacked: bool):
     return (lanes,)
 
 
-def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool = True):
-    """``_interval`` rearranged for XLA's CPU loops (same operations per step).
+def _interval(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool = True):
+    """All integration steps of one input interval [t_i, t_{i+1}): the one body of every scan.
 
-    - The governors (open loop, reference, closed loop) are independent within a step (each
-      reads only its own state and the previous step's frequency); with ``stacked`` they run
-      as one governor on vectors of their number (delay buffers [L, G]): fewer, wider
-      operations. Under vmap over settings (batch.py) ``stacked=False`` keeps each governor
-      apart: the reference governor does not depend on the settings and stays unbatched, and
-      the others are vectors over the batch (stacking them would make a minor axis of 2).
+    Each step runs the governors (open loop, reference, closed loop: independent within a
+    step, each reading only its own state and the previous step's frequency), then the
+    reference's plant and the grid inverse, the closed loop's plant and grid
+    (``model.loop``), and at every output sample the movement indicators and what
+    ``cfg.outputs`` records.
+
+    - With ``stacked`` the governors run as one governor on vectors of their number (delay
+      buffers [L, G]): fewer, wider operations (one setting). Under vmap over settings
+      (batch.py) ``stacked=False`` keeps each governor apart: the reference governor does
+      not depend on the settings and stays unbatched, and the others are vectors over the
+      batch (stacking them would make a minor axis of 2).
     - Inside the interval the delay buffers are rings updated in place
       (``governor.governor_step_ring``); they are oldest-first again at the interval's end,
-      so the state between intervals is the one of ``_interval``.
-    - The plant, grid and grid inverse are ``model.loop``'s ``plant_grid_step`` and
-      ``grid_inverse_step``, as in ``_substep``; its ``closed_loop_step`` is not used here,
-      because the governor under study runs inside the stacked governor call.
+      so the state between intervals is the governor's plain layout.
 
-    ``_interval`` (the plain arrangement) still serves trace recording; the tests check that
-    both give the same indicators, in exact and in smooth mode.
+    Returns (state, {output: [n_out]} or None).
     """
     s, f1, valid, value = _interval_start(cfg, s, xs)
     n = cfg.n_sub
     ln = cfg.step.buffer_len
     groups = _lane_groups(cfg, stacked)
-    ref_p = ri.ref
     state = {"open": s.open, "ref": s.loop.ref if cfg.closed_loop else None,
              "gov": s.loop.gov if cfg.closed_loop else None}
-    par = {"open": (ri.p, ri.c), "ref": (ref_p, ri.ref_c), "gov": (ri.p, ri.c)}
+    par = {"open": (ri.p, ri.c), "ref": (ri.ref, ri.ref_c), "gov": (ri.p, ri.c)}
     gs = tuple(_stack([state[n] for n in grp]) for grp in groups)
     pcs = tuple((_stack([par[n][0] for n in grp]), _stack([par[n][1] for n in grp]))
                 for grp in groups)
@@ -347,7 +341,7 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
     loop = s.loop
     carry0 = (gs, taps0, s.mov) + ((loop.q_ref, loop.w_f, loop.q, loop.df)
                                    if cfg.closed_loop else (None,) * 4) + (s.unit,)
-    unit_grid = ri.grid._replace(k=1.0) if cfg.wear else None
+    unit_grid = ri.grid._replace(k=1.0) if s.unit is not None else None
 
     def step(carry, jj, sample):
         gs, taps, mov, q_ref, w_f, q, df, unit = carry
@@ -365,16 +359,22 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
             y.update({n: yk[..., i] for i, n in enumerate(grp)})
         if cfg.open_loop and sample:
             mov = cfg.indicators.step(mov, y["open"], valid, ri.temperature)
+        out = dict(df_meas=fm, df_cl=df) if sample else None
         if cfg.closed_loop:
             q_ref, w_f, dpl = grid_inverse_step(q_ref, w_f, y["ref"], fm, value(jj + 1), ri.grid,
                                                 ri.gc)
             q, df = plant_grid_step(q, df, y["gov"], dpl, ri.grid, ri.gc)
-        out = None
-        if cfg.wear:
+            if sample:
+                out.update(y_ref=y["ref"], y_cl=y["gov"], dpl=dpl)
+        if unit is not None:
             # the unit's own power (turbine gain 1, pu of its rating) on the open-loop GVO
             unit, pw = gr.plant_step(unit, y["open"], unit_grid, ri.gc)
-            out = (y["open"], pw) if sample else None
-        return (tuple(new_gs), tuple(new_taps), mov, q_ref, w_f, q, df, unit), out
+            if sample:
+                out["power"] = pw
+        if sample and cfg.open_loop:
+            out["y_open"] = y["open"]
+        rec = {k: out[k] for k in cfg.outputs} if (sample and cfg.outputs) else None
+        return (tuple(new_gs), tuple(new_taps), mov, q_ref, w_f, q, df, unit), rec
 
     def block(carry, b):
         # m_out steps; the first is an output sample, the others an inner loop
@@ -395,55 +395,28 @@ def _interval_fast(ri: RunInputs, cfg: SimConfig, s: SimState, xs, stacked: bool
     return s._replace(f_prev=f1, open=state["open"], mov=mov, loop=loop, unit=unit), outs
 
 
-def _body(cfg: SimConfig, stacked: bool = True):
-    if cfg.fast and not cfg.record:
-        return partial(_interval_fast, stacked=stacked)
-    return _interval
-
-
-def run_chunk(ri: RunInputs, cfg: SimConfig, s: SimState, xs, checkpoint_intervals: bool = False):
+def run_chunk(ri: RunInputs, cfg: SimConfig, s: SimState, xs, *, stacked: bool = True,
+              checkpoint_intervals: bool = False):
     """Scan over one chunk of input intervals; xs = (next values [n], valid mask [n]).
+    Returns (state, {output: [n, n_out]} or None).
 
+    ``stacked=False``: the arrangement to vmap over settings (each governor apart, so that the
+    reference governor stays unbatched; see ``_interval``), same results.
     ``checkpoint_intervals``: rematerialise each interval in reverse mode, so that the chunk's
     scan stores one carry per interval instead of every step's residuals.
     """
-    body = partial(_body(cfg), ri, cfg)
+    body = partial(_interval, ri, cfg, stacked=stacked)
     if checkpoint_intervals:
         body = jax.checkpoint(body)
-    return jax.lax.scan(body, s, xs)[0]
-
-
-def run_chunk_batched(ri: RunInputs, cfg: SimConfig, s: SimState, xs):
-    """``run_chunk`` arranged to be vmapped over settings (each governor apart, so that the
-    reference governor stays unbatched; see ``_interval_fast``). Same results."""
-    return jax.lax.scan(partial(_body(cfg, False), ri, cfg), s, xs)[0]
-
-
-def record_intervals(ri: RunInputs, cfg: SimConfig, s: SimState, xs, checkpoint: bool = False):
-    """Scan over input intervals keeping the outputs of every output sample (``cfg.record``):
-    returns (state, {name: [intervals, n_out]}). Traceable (jit, grad); ``checkpoint``
-    rematerialises each interval in reverse mode (one stored carry per interval)."""
-    body = partial(_interval, ri, cfg)
-    return jax.lax.scan(jax.checkpoint(body) if checkpoint else body, s, xs)
-
-
-@partial(jax.jit, static_argnames=("cfg",))
-def record_chunk(ri, s, xs, cfg):
-    s, outs = record_intervals(ri, cfg, s, xs)
-    return s, jax.tree_util.tree_map(lambda a: a.reshape(-1), outs)
+    return jax.lax.scan(body, s, xs)
 
 
 @partial(jax.jit, static_argnames=("cfg",))
 def run_chunk_jit(ri, s, xs, cfg):
-    return run_chunk(ri, cfg, s, xs)
-
-
-@partial(jax.jit, static_argnames=("cfg",))
-def run_chunk_wear(ri, s, xs, cfg):
-    """``run_chunk`` of a ``cfg.wear`` configuration, also returning the open-loop GVO [pu] and
-    the unit's power [pu of its rating] at every output sample: ([chunk, n_out], same)."""
-    s, (y, pw) = jax.lax.scan(partial(_interval_fast, ri, cfg), s, xs)
-    return s, y, pw
+    """``run_chunk`` compiled (one setting): (state, outputs flattened to [n * n_out] or
+    None)."""
+    s, outs = run_chunk(ri, cfg, s, xs)
+    return s, (None if outs is None else {k: v.reshape(-1) for k, v in outs.items()})
 
 
 def finalize(cfg: SimConfig, s: SimState) -> SimState:

@@ -12,7 +12,7 @@ The movement indicators differ by mode: exact mode counts true movements (``Exac
 smooth mode a differentiable relaxation of them (``SmoothMovement``). ``indicators_for(mode)``
 picks one once; every driver then uses its methods:
 
-- ``init()``: the state at the record's start;
+- ``init(y0)``: the state at the record's start, the GVO at rest at y0;
 - ``step(state, y, valid, temperature)``: feed one output sample of the GVO y [pu];
 - ``finish(state)``: close the record (the movement in progress);
 - ``reset(state)``: zero what was accumulated, keep the movement in progress (after a warm-up);
@@ -52,9 +52,10 @@ class MovementState(NamedTuple):
     raw: jnp.ndarray       # sum |dy| over all output samples, no threshold [pu]
 
 
-def movement_init() -> MovementState:
+def movement_init(y0=0.0) -> MovementState:
+    """Nothing counted yet, the GVO at rest at y0 [pu] (the run's steady state)."""
     z = jnp.zeros((), jnp.float64)
-    return MovementState(z, z, z, z, z, z)
+    return MovementState(jnp.asarray(y0, jnp.float64), z, z, z, z, z)
 
 
 def _close(ms: MovementState, closes, threshold):
@@ -92,9 +93,10 @@ class SmoothMovementState(NamedTuple):
     damage: jnp.ndarray  # sum of 0.5 run^M over the runs ended (damage proxy)
 
 
-def smooth_movement_init() -> SmoothMovementState:
+def smooth_movement_init(y0=0.0) -> SmoothMovementState:
+    """Nothing counted yet, the GVO at rest at y0 [pu]."""
     z = jnp.zeros((), jnp.float64)
-    return SmoothMovementState(z, z, z, z, z, z, z, z)
+    return SmoothMovementState(jnp.asarray(y0, jnp.float64), z, z, z, z, z, z, z)
 
 
 def damage_proxy_step(ms: SmoothMovementState, sigma, ady, exponent) -> tuple:
@@ -165,8 +167,8 @@ class ExactMovement:
     stop_tol: float = STOP_TOL
     """A GVO step of at most this [pu] is a stop."""
 
-    def init(self) -> MovementState:
-        return movement_init()
+    def init(self, y0=0.0) -> MovementState:
+        return movement_init(y0)
 
     def step(self, ms: MovementState, y, valid, temperature) -> MovementState:
         return movement_step(ms, y, self.threshold, self.stop_tol, valid)
@@ -203,8 +205,8 @@ class SmoothMovement:
     damage_exponent: float = 0.0
     """M of the damage proxy (``damage_proxy_step``); 0: not accumulated."""
 
-    def init(self) -> SmoothMovementState:
-        return smooth_movement_init()
+    def init(self, y0=0.0) -> SmoothMovementState:
+        return smooth_movement_init(y0)
 
     def step(self, ms: SmoothMovementState, y, valid, temperature) -> SmoothMovementState:
         return smooth_movement_step(ms, y, temperature * self.distance_scale, valid,

@@ -39,13 +39,13 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import NamedSharding, PartitionSpec
 
-from ..model.governor import GovernorParams, Mechanics
-from ..model.grid import GridParams
+from ..model.governor import GovernorParams
 from ..model.numerics import Numerics
+from ..model.plant import PlantConstants, constants_of
 from . import engine as sm
 from . import indicators as mt
 from .batch import AXIS, _fetch, _put, _resolve_mesh
-from .drivers import SimResult, summarize, validate_inputs
+from .drivers import SCAN_NUMERICS, INDICATORS, SimResult, summarize, validate_inputs
 
 DEFAULT_WARMUP_S = 900.0
 DEFAULT_CHUNKS = 64
@@ -62,16 +62,16 @@ def _reset_indicators(cfg: sm.SimConfig, s: sm.SimState) -> sm.SimState:
 @lru_cache(maxsize=16)
 def _compiled(cfg: sm.SimConfig, warm: int, mesh):
     def one(p, temperature, df0, warm_x, main_x, main_valid, first, consts):
-        mech, grid, reference = consts
-        ri = sm.run_inputs(p, cfg, temperature, mech=mech, grid=grid, reference=reference)
-        s0 = sm.initial_state(cfg, df0, ri.grid)
+        ri = sm.run_inputs(p, cfg, temperature, consts)
+        s0 = sm.initial_state(cfg, df0, ri)
         s = s0
         if warm:
-            s = sm.run_chunk_batched(ri, cfg, s0, (warm_x, jnp.ones(warm_x.shape, bool)))
+            s = sm.run_chunk(ri, cfg, s0, (warm_x, jnp.ones(warm_x.shape, bool)),
+                             stacked=False)[0]
             # the first chunk has no past: it starts from the record's start like simulate
             s = jax.tree_util.tree_map(lambda a, b: jnp.where(first, a, b), s0, s)
         s = _reset_indicators(cfg, s)
-        return sm.run_chunk_batched(ri, cfg, s, (main_x, main_valid))
+        return sm.run_chunk(ri, cfg, s, (main_x, main_valid), stacked=False)[0]
 
     f = jax.vmap(one, in_axes=(None, None, 0, 0, 0, 0, 0, None))
     if mesh is None:
@@ -90,24 +90,23 @@ def chunk_layout(n_intervals: int, n_chunks: int):
 
 def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
                            n_chunks: int = DEFAULT_CHUNKS, warmup_s: float = DEFAULT_WARMUP_S,
-                           interval_s: float = 1.0, numerics: Numerics = Numerics(),
-                           mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
-                           mode: str = "exact", temperature: float = 0.0,
-                           open_loop: bool = True, closed_loop: bool = True,
-                           devices=None,
-                           reference: GovernorParams = GovernorParams()) -> SimResult:
-    """``simulate`` of one setting with the record cut into ``n_chunks`` chunks run side by
+                           interval_s: float = 1.0, numerics: Numerics = SCAN_NUMERICS,
+                           plant=PlantConstants(), mode: str = "exact",
+                           temperature: float = 0.0, open_loop: bool = True,
+                           closed_loop: bool = True, devices=None) -> SimResult:
+    """``drivers.simulate_array`` of one setting with the record cut into ``n_chunks`` chunks run side by
     side, each after ``warmup_s`` seconds of warm-up (see the module's docstring).
 
     Exact for ``n_chunks=1``; otherwise the indicators differ from ``simulate`` by what the
     warm-up did not forget (measure it for your data: benchmarks/bench_scan.py). The number
     of chunks padded to the device count is sharded over ``devices`` (default all).
     """
-    df = validate_inputs(df, params, mech, interval_s)
+    plant = constants_of(plant)
+    df = validate_inputs(df, params, plant.actuator, interval_s)
     if not warmup_s >= 0:
         raise ValueError(f"warmup_s = {warmup_s} must be >= 0 s")
-    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop, mech)
-    sm.run_inputs(params, cfg, mech=mech, grid=grid, reference=reference)  # checks
+    cfg = sm.make_config(interval_s, numerics, mode, open_loop, closed_loop, plant.actuator)
+    sm.check_plant(plant, cfg)
     n = df.size - 1
     warm = int(round(warmup_s / interval_s))
     mesh = _resolve_mesh(devices)
@@ -129,7 +128,7 @@ def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
     s = f(p, _put(np.float64(temperature), rep), _put(df0, sh),
           _put(warm_x.reshape(k_pad, warm), sh), _put(main_x, sh), _put(main_valid, sh),
           _put(first, sh),
-          jax.tree_util.tree_map(lambda v: _put(np.float64(v), rep), (mech, grid, reference)))
+          jax.tree_util.tree_map(lambda v: _put(np.float64(v), rep), plant))
     s = jax.tree_util.tree_map(_fetch, s)
     return _stitch(cfg, s, k, n * interval_s)
 
@@ -143,4 +142,4 @@ def _stitch(cfg: sm.SimConfig, s: sm.SimState, k: int, duration_s: float) -> Sim
                    freq=mt.moments_total(s.freq) if cfg.closed_loop else None,
                    meas=mt.moments_total(s.meas))
     r = summarize(cfg, s, duration_s)
-    return jax.tree_util.tree_map(lambda v: float(v) if not isinstance(v, float) else v, r)
+    return r._replace(**{k: float(getattr(r, k)) for k in INDICATORS + ("damage_proxy",)})

@@ -41,11 +41,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model.governor import GovernorParams, Mechanics, as_jnp
-from ..model.grid import GridParams
+from ..model.governor import GovernorParams, as_jnp
 from ..model.numerics import Numerics
-from .engine import make_config, run_inputs
-from .drivers import simulate_traced, validate_inputs
+from ..model.plant import PlantConstants, constants_of
+from .engine import check_plant, make_config
+from .drivers import SCAN_NUMERICS, simulate_traced, validate_inputs
 from ..defaults import GRAD_METHODS as METHODS
 from ..defaults import UNITS as ALL_UNITS
 from ..defaults import GRAD_WRT as WRT
@@ -62,19 +62,19 @@ EXACT_WRT = ("ty", "td", "tw", "k", "m", "d")
 UNITS = {k: v for k, v in ALL_UNITS.items() if k != "tp"}
 
 
-def _split(theta, wrt, base: GovernorParams, consts):
-    """(settings, actuator, grid) with the entries of ``theta`` named by ``wrt`` put in."""
-    mech, grid, _ = consts
+def _split(theta, wrt, base: GovernorParams, consts: PlantConstants):
+    """(settings, plant constants) with the entries of ``theta`` named by ``wrt`` put in."""
     pick = lambda names: {names[k]: theta[i] for i, k in enumerate(wrt) if k in names}  # noqa
     p = base._replace(**{k: theta[i] for i, k in enumerate(wrt) if k in GovernorParams._fields})
-    return p, mech._replace(**pick(MECH_WRT)), grid._replace(**pick(GRID_WRT))
+    return p, consts._replace(actuator=consts.actuator._replace(**pick(MECH_WRT)),
+                              grid=consts.grid._replace(**pick(GRID_WRT)))
 
 
 def _objective(theta, base: GovernorParams, consts, df, temperature, cfg, wrt, outputs, chunk,
                checkpoint, weights=None):
-    p, mech, grid = _split(theta, wrt, base, consts)
+    p, plant = _split(theta, wrt, base, consts)
     r = simulate_traced(p, df, cfg, temperature, chunk_intervals=chunk, checkpoint=checkpoint,
-                        mech=mech, grid=grid, reference=consts[2])
+                        plant=plant)
     out = jnp.stack([getattr(r, o) for o in outputs])
     if weights is not None:
         return jnp.dot(weights, out)[None]
@@ -105,17 +105,18 @@ def default_chunk(n_intervals: int, method: str) -> int:
 
 
 def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: float = 1.0,
-              numerics: Numerics = Numerics(), temperature: float = DEFAULT_TEMPERATURE,
+              numerics: Numerics = SCAN_NUMERICS, temperature: float = DEFAULT_TEMPERATURE,
               method: str = "forward", wrt: Sequence[str] = WRT,
-              outputs: Sequence[str] = OUTPUTS, mech: Mechanics = Mechanics(),
-              grid: GridParams = GridParams(), mode: str = "smooth",
-              chunk_intervals: int | None = None, weights: dict | None = None,
-              reference: GovernorParams = GovernorParams()) -> dict:
+              outputs: Sequence[str] = OUTPUTS, plant=PlantConstants(), mode: str = "smooth",
+              chunk_intervals: int | None = None, weights: dict | None = None) -> dict:
     """Smooth-mode values and derivatives d(output)/d(setting or constant), in their units.
 
+    ``df``: one uninterrupted array of deviations [pu] as the scan reads it
+    (``numerics.input_interp`` hold or linear; ``Study.gradients`` decides it for a record).
     ``wrt``: names of settings (``GovernorParams`` fields) and constants (``CONSTANTS``: ``ty,
-    by, td`` of ``mech``, ``tw, k, m, d`` of ``grid``); ``reference``: the settings in service
-    (the grid inverse's reference governor, not differentiated).
+    by, td`` of the plant's actuator, ``tw, k, m, d`` of its grid); ``plant``: a Plant or
+    PlantConstants (its settings in service, the grid inverse's reference governor, are not
+    differentiated).
 
     Returns ``{"values": {output: v}, "grad": {output: {param: d}}, "units": {...},
     "method": ..., "temperature": ...}``. Outputs are any of ``distance_pu``, ``freq_std_hz``,
@@ -141,13 +142,14 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
         _check_exact(wrt, outputs)
     elif not (temperature > 0 and math.isfinite(temperature)):
         raise ValueError(f"temperature = {temperature} must be > 0 pu in smooth mode (e.g. 1e-6)")
+    plant = constants_of(plant)
+    mech, grid = plant.actuator, plant.grid
     df = validate_inputs(df, params, mech, interval_s)
     need_open = any(o in ("distance_pu", "movements") for o in outputs)
     need_closed = "freq_std_hz" in outputs
     cfg = make_config(interval_s, numerics, mode, need_open, need_closed, mech)
-    run_inputs(params, cfg, mech=mech, grid=grid, reference=reference)  # checks the constants
-    consts = jax.tree_util.tree_map(lambda v: jnp.asarray(float(v), jnp.float64),
-                                    (mech, grid, reference))
+    check_plant(plant, cfg)
+    consts = jax.tree_util.tree_map(lambda v: jnp.asarray(float(v), jnp.float64), plant)
     n = df.size - 1
     chunk = chunk_intervals or default_chunk(n, method)
     base = as_jnp(params)

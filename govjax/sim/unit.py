@@ -13,24 +13,8 @@ from functools import partial
 import jax
 import jax.numpy as jnp
 
-from ..model import filters
 from ..model import governor as gv
 from ..model.governor import GovernorParams, Mechanics
-
-
-def steady_state(p: GovernorParams, cfg: gv.StepConfig, e0, by=0.0) -> gv.GovState:
-    """Governor state held at the constant error e0 [pu] (all-zero at e0 = 0).
-
-    The play operators sit where a monotone approach from 0 leaves them: the floating dead zone's
-    output trails its input by half its band, the servo output x leads the backlash output by By/2
-    (``by``, the backlash width [pu]).
-    """
-    e0 = jnp.asarray(e0, jnp.float64)
-    e1 = filters.dead_zone(e0, p.dead_zone)
-    fdz = filters.play(jnp.zeros(()), e1, p.floating_dead_zone)
-    y = fdz / p.bp
-    x = y + jnp.sign(y) * 0.5 * by
-    return gv.GovState(fdz, fdz, x / p.ki, x, y, jnp.full((cfg.buffer_len,), 1.0) * y)
 
 
 @partial(jax.jit, static_argnames=("cfg", "turbine"))
@@ -44,7 +28,7 @@ def run_unit(p: GovernorParams, e, e0, cfg: gv.StepConfig, turbine, mech: Mechan
     mech = Mechanics(*[jnp.asarray(v, jnp.float64) for v in mech])
     c = gv.coefficients(p, cfg)
     mc = gv.mech_coefficients(mech, cfg)
-    s0 = steady_state(p, cfg, e0, mech.by)
+    s0 = gv.steady_state(p, cfg, e0, mech.by)
     q0 = turbine.init(s0.z)
     _, dp0 = turbine.step(q0, s0.z, cfg.dt)
 

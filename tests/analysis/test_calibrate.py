@@ -9,7 +9,8 @@ import pytest
 from govjax.analysis import calibrate as cal
 from govjax.data import DataError
 from govjax.data.gvo import read_gvo
-from govjax.data.readers import read_frequency
+from govjax.data.readers import read_frequency as _read
+from govjax.sim.study import Study
 from govjax.model.governor import GovernorParams, Mechanics
 from govjax.model.numerics import Numerics
 
@@ -17,6 +18,11 @@ from helpers import random_frequency
 from sim.reference import simulate_reference
 
 T0 = pd.Timestamp("2024-03-01 08:00", tz="UTC")
+
+
+def read_frequency(path):
+    """The Study of a frequency log (its reading decided once, as the command line does)."""
+    return Study(_read(path), min_segment_s=0.0)
 HIDDEN = dict(ty=0.40, by=0.0008, td=0.15)
 
 
@@ -96,7 +102,9 @@ def test_offsets_per_segment_are_removed_in_closed_form():
     r = np.array([1.0, 2.0, 3.0, 10.0, 12.0, 99.0])
     w = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
     seg = np.array([0, 0, 0, 1, 1, 1])
-    got = np.asarray(cal.centred_residual(r, w, seg, 2))
+    from govjax.analysis.alignment import centred_residual
+
+    got = np.asarray(centred_residual(r, w, seg, 2))
     np.testing.assert_allclose(got, [-1.0, 0.0, 1.0, -1.0, 1.0, 0.0])
 
 

@@ -13,10 +13,12 @@ from govjax import GovernorParams as P, Mechanics, Numerics
 from govjax.analysis import tuning as T
 from govjax.analysis.tuning.objective import Objective, parse_objective
 from govjax.cli import main
-from govjax.sim.drivers import simulate, simulate_gvo
+from govjax.sim.drivers import simulate_gvo
+
+from helpers import simulate
 
 IDEAL = Mechanics(ty=0.1, by=0.0, td=0.0)
-NU = Numerics(dt=0.05)
+NU = Numerics(dt=0.05, input_interp="linear")
 
 
 def sine(minutes, amplitude=0.00035, period=60.0):

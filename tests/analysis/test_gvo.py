@@ -14,7 +14,7 @@ from govjax import GovernorParams, cli
 from govjax.analysis import gvo
 from govjax.data.gvo import read_gvo
 
-from govjax.sim import drivers as simulator
+from govjax.sim.study import Study
 from govjax.data import DataError, FrequencyRecord, synthetic_nordic
 from govjax.sim.indicators import movements_numpy
 
@@ -83,7 +83,7 @@ def measured_pair(tmp_path_factory):
     fp.write_text("time_utc,frequency_hz\n" + "".join(
         f"{a:%Y-%m-%d %H:%M:%S},{b:.6f}\n" for a, b in zip(t, hz)))
     rec = FrequencyRecord(hz, 1.0, T0)
-    tr = simulator.trace(rec.df, start_s=1800.0, duration_s=1200.0)
+    tr = Study(rec).trace(start_s=1800.0, duration_s=1200.0)
     tg = T0 + pd.to_timedelta(tr["t_s"], unit="s")
     gp = _write_gvo(d / "g.csv", tg, 0.55 + tr["y_open"])
     return fp, gp
@@ -93,15 +93,31 @@ def test_compare_recovers_its_own_simulation(measured_pair):
     fp, gp = measured_pair
     from govjax.data.readers import read_frequency
 
-    c = gvo.compare(read_gvo(gp), read_frequency(fp))
+    st = Study(read_frequency(fp))
+    c = gvo.compare(read_gvo(gp), st)
     assert c["correlation"] > 0.999
     assert c["rms_difference_pu"] < 0.02 * c["std_measured_pu"]
-    assert c["warmup_s"] == pytest.approx(600.0)
+    assert c["settle_s"] == pytest.approx(300.0)
     assert c["simulated"]["amount"] == pytest.approx(c["measured"]["amount"], rel=0.05)
     assert c["start"] == str(T0 + pd.Timedelta(seconds=1800))
-    other = gvo.compare(read_gvo(gp), read_frequency(fp),
-                        params=GovernorParams(floating_dead_zone=0.0002))
+    other = gvo.compare(read_gvo(gp), st, GovernorParams(floating_dead_zone=0.0002))
     assert other["correlation"] < c["correlation"]
+
+
+def test_compare_and_calibrate_judge_a_log_alike(measured_pair):
+    """One alignment and one residual: ``compare``'s RMS difference is calibration's residual
+    before the fit, at the same settings, plant and settling time."""
+    from govjax.analysis import calibrate as cal
+    from govjax.data.readers import read_frequency
+
+    fp, gp = measured_pair
+    st = Study(read_frequency(fp))
+    p = GovernorParams(kp=2.0, ki=0.8)
+    c = gvo.compare(read_gvo(gp), st, p, settle_s=200.0)
+    data = cal.align(read_gvo(gp), st, settle_s=200.0)
+    res = cal.calibrate(data, ["ty"], p, st.plant.actuator, st.numerics,
+                        cal.FitOptions(starts=1, iterations=1, gn_steps=0))
+    assert c["rms_difference_pu"] == pytest.approx(res["rms_before_pu"], rel=1e-12)
 
 
 def test_cli_gvo_sweep_and_compare(measured_pair, tmp_path, capsys):

@@ -18,6 +18,7 @@ from govjax.cli import main
 from govjax.data import synthetic_nordic
 
 NU = Numerics(dt=0.05)
+"""The synthetic record changes every sample: read linearly (auto), as the CLI reads it."""
 
 
 # ---------------------------------------------------------------- domination and hypervolume
@@ -106,11 +107,11 @@ def test_choose_takes_the_least_distance_at_the_defaults_std_or_better():
 @pytest.fixture(scope="module")
 def small():
     rec = synthetic_nordic(days=0.25, seed=7)
-    df = rec.df
-    pr = T.Problem(df, numerics=NU, space=T.Space.make(("kp", "ki", "floating_dead_zone")),
+    pr = T.Problem(govjax.Study(rec, numerics=NU),
+                   space=T.Space.make(("kp", "ki", "floating_dead_zone")),
                    proxy=T.Proxy(days=None, window_s=3 * 3600.0))
-    res = PT.pareto(df, n_points=4, iterations=10, problem=pr, baselines=["random"])
-    return df, pr, res
+    res = PT.pareto(pr, n_points=4, iterations=10, baselines=["random"])
+    return rec, pr, res
 
 
 def test_front_points_are_feasible_non_dominated_and_exact(small):
@@ -151,7 +152,7 @@ def test_the_front_has_tunes_point_at_the_defaults_std_and_chooses_like_tune(sma
     below the default's std."""
     df, pr, res = small
     ref = res["default"]
-    t = T.tune(df, problem=pr, max_freq_std="default",
+    t = T.tune(pr, max_freq_std="default",
                iterations=round(PT.TUNE_ITERATIONS_PER_FRONT * 10))  # the front's 10
     c = res["chosen"]
     assert abs(c["distance_pu"] / t["distance_pu"] - 1) <= 0.01
@@ -183,7 +184,13 @@ def test_paper_points_are_marked_and_compared(small):
 def test_baseline_uses_the_fronts_budget_and_hypervolumes_are_reported(small):
     _, _, res = small
     b = res["baselines"]["random"]
-    assert b["simulations"] == b["budget"] == math.ceil(res["cost"]["full_simulation_equivalents"])
+    assert b["simulations"] == b["budget"] == math.ceil(
+        res["front_cost"]["full_simulation_equivalents"])
+    # the whole run's count (the front, the paper's settings, the baseline) beside its estimate
+    c = res["cost"]
+    assert c["full_simulation_equivalents"] > res["front_cost"]["full_simulation_equivalents"]
+    assert 1 / 1.5 <= c["estimated_full_simulation_equivalents"] / c[
+        "full_simulation_equivalents"] <= 1.5
     hv = res["hypervolume"]["values"]
     assert hv["gradient"] > 0
     assert PT.nondominated([[p["distance_pu"], p["freq_std_hz"]] for p in b["front"]]).all()
@@ -202,11 +209,10 @@ def test_baseline_uses_the_fronts_budget_and_hypervolumes_are_reported(small):
         assert not any(PT.dominates(q, [p["distance_pu"], p["freq_std_hz"]]) for q in allp)
 
 
-def test_nsga2_baseline_respects_its_budget(small):
-    pytest.importorskip("pymoo")
+def test_random_baseline_respects_its_budget(small):
     _, pr, _ = small
-    b = BL.nsga2(pr, 14, seed=1, pop_size=6)
-    assert b["simulations"] == 14 and len(b["exact"]) == 14
+    b = BL.random_search(pr, 7, seed=1)
+    assert b["simulations"] <= 7 and len(b["exact"]) == 7
 
 
 @pytest.fixture
@@ -287,8 +293,8 @@ def test_tune_under_fcr_n_finds_a_compliant_setting(small):
     df, pr, _ = small
     cons = T.Constraints(fcr="fcr-n")
     assert not T.check_constraints(P(), cons, simulated_fcr=False)["feasible"]
-    prf = T.Problem(df, numerics=NU, space=pr.space, constraints=cons, proxy=pr.proxy_spec)
-    res = T.tune(df, max_freq_std=1.0, iterations=12, problem=prf)
+    prf = T.Problem(pr.study, space=pr.space, constraints=cons, proxy=pr.proxy_spec)
+    res = T.tune(prf, max_freq_std=1.0, iterations=12)
     fc = res["constraints"]["fcr"]
     assert fc["linear_passed"] and fc["simulated_passed"] and fc["passed"]
     assert res["stable"]

@@ -12,11 +12,14 @@ import pytest
 
 from govjax import GovernorParams as P, Mechanics, Numerics
 
+from govjax.model.linear import stability
 from govjax.paper import formulas as F
 from govjax.analysis import tuning as T
 from govjax.cli import main
 
-NU = Numerics(dt=0.05)
+from helpers import study
+
+NU = Numerics(dt=0.05, input_interp="linear")
 IDEAL = Mechanics(ty=0.1, by=0.0, td=0.0)
 A = 0.00035
 
@@ -123,9 +126,9 @@ def test_step_stays_in_the_box_and_drops_components_leaving_it():
 
 
 def test_cost_counter_by_hand():
-    c = T.CostCounter(full_steps=100, proxy_steps=30)
-    c.proxy(2, 3)  # two settings with three tangents each: 2 x 4 x 30 / 100
-    c.proxy(1, 0)
+    c = T.CostCounter(full_steps=100)
+    c.proxy(2, 3, 30)  # two settings with three tangents each on 30 steps: 2 x 4 x 30 / 100
+    c.proxy(1, 0, 30)
     c.exact(1)
     assert c.counts == dict(exact_simulations=1, proxy_values=1, proxy_gradients=2,
                             full_simulation_equivalents=pytest.approx(2.4 + 0.3 + 1))
@@ -138,10 +141,10 @@ def test_response_time_matches_eq17():
 
 
 def test_linear_stability_separates_settings_that_diverge():
-    ok = T.linear_stability(P())
+    ok = stability(P())
     assert ok["stable"] and ok["spectral_radius"] < 1
     assert ok["slowest_time_constant_s"] == pytest.approx(62, abs=3)  # the droop loop's mode
-    bad = T.linear_stability(P(kp=0.0, ki=5.0))
+    bad = stability(P(kp=0.0, ki=5.0))
     assert not bad["stable"] and bad["spectral_radius"] > 1
     # and the simulator agrees: the unstable loop's frequency grows without bound
     import govjax
@@ -149,6 +152,7 @@ def test_linear_stability_separates_settings_that_diverge():
     df = sine(0.5, 0.0002, 47.0)
     r_ok = govjax.simulate(df, P(), numerics=NU)
     r_bad = govjax.simulate(df, P(kp=0.0, ki=5.0), numerics=NU)
+    assert bad["slowest_mode"]["growth_rate_per_s"] > 0
     assert r_bad.freq_std_hz > 10 * r_ok.freq_std_hz or not math.isfinite(r_bad.freq_std_hz)
 
 
@@ -168,7 +172,7 @@ def test_stability_constraint_gradient_matches_finite_differences():
 
     def g_of(uu):
         p = sp.settings(np.asarray(sp.theta(jnp.asarray(uu))), snap=False)
-        rate = T.linear_stability(p)["decay_rate_per_s"]
+        rate = stability(p)["decay_rate_per_s"]
         return (T.MIN_DECAY_RATE - rate) / T.MIN_DECAY_RATE * 0.1
 
     assert g == pytest.approx(g_of(np.asarray(u)), rel=1e-9)
@@ -196,7 +200,8 @@ def test_fcr_constraint_reports_the_papers_compliant_rows():
 def sine_problem():
     """4 h of a 60 s sine through ideal mechanics: the distance is eq. (16) (within 0.5 %)."""
     df = sine(4)
-    return df, T.Problem(df, numerics=NU, mech=IDEAL, space=T.Space.make(("kp", "ki")),
+    st = study(df, mech=IDEAL, numerics=NU)
+    return df, T.Problem(st, space=T.Space.make(("kp", "ki")),
                          constraints=T.Constraints(max_response_time=60.0),
                          proxy=T.Proxy(days=None))
 
@@ -214,7 +219,7 @@ def test_tuner_recovers_the_formula_optimum_under_a_response_time_bound(sine_pro
     df, pr = sine_problem
     kp_opt, ki_opt = formula_optimum(60.0)
     assert 0.5 < kp_opt < 0.8  # an interior optimum, not a bound
-    res = T.tune(df, max_freq_std=1.0, iterations=30, problem=pr)
+    res = T.tune(pr, max_freq_std=1.0, iterations=30)
     s = res["settings"]
     assert s["kp"] == pytest.approx(kp_opt, abs=0.15)
     assert s["ki"] == pytest.approx(ki_opt, rel=0.03)
@@ -230,15 +235,17 @@ def test_tuner_recovers_the_formula_optimum_under_a_response_time_bound(sine_pro
 def test_infeasible_bound_says_what_is_reachable(sine_problem):
     df, pr = sine_problem
     with pytest.raises(T.InfeasibleError, match=r"infeasible: .*best reachable is about"):
-        T.tune(df, max_freq_std=1e-5, iterations=5, rounds=1, problem=pr)
+        T.tune(pr, max_freq_std=1e-5, iterations=5, rounds=1)
 
 
 def test_exactly_one_bound_is_required(sine_problem):
     df, pr = sine_problem
     with pytest.raises(ValueError, match="exactly one"):
-        T.tune(df, problem=pr)
+        T.tune(pr)
     with pytest.raises(ValueError, match="exactly one"):
-        T.tune(df, max_freq_std=0.05, max_distance=1.0, problem=pr)
+        T.tune(pr, max_freq_std=0.05, max_distance=1.0)
+    with pytest.raises(TypeError, match="Problem"):
+        T.tune(df, max_freq_std=0.05)
 
 
 # ---------------------------------------------------------------- CLI

@@ -96,9 +96,7 @@ def test_allow_long_gaps_does_not_change_the_reading(tmp_path):
     used = {}
     for extra in ([], ["--allow-long-gaps"]):
         args = build_parser().parse_args(["simulate", "--data", path, "--max-gap", "60"] + extra)
-        rec = cli_options.load_record(args)
-        _, _, info = cli_options.scan_input(args, rec)
-        used[bool(extra)] = info
+        used[bool(extra)] = cli_options.study_from(args).summary()
     assert used[False]["input_interp_used"].startswith("change-point")
     assert used[True]["input_interp_used"].startswith("change-point")
     assert "left out" in used[True]["input_interp_used"]
@@ -182,7 +180,9 @@ def test_report_refuses_a_front_of_another_period(capsys, tmp_path, ten_min):
 def test_library_inputs_give_clear_errors():
     df = 0.0003 * np.sin(np.arange(100) / 10)
     with pytest.raises(TypeError, match="GovernorParams"):
-        govjax.simulate(df, params=None)
+        govjax.simulate(df, "kp=2")
+    with pytest.raises(TypeError, match="params"):
+        govjax.simulate(df, params=None)            # the settings are ``settings``
     with pytest.raises(ValueError, match="1-D"):
         govjax.simulate(np.zeros((10, 2)))
     with pytest.raises(TypeError, match="numbers"):

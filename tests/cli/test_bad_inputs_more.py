@@ -155,21 +155,15 @@ def test_inspect_segments_agree_with_simulate(tmp_path, capsys):
     assert [g["duration_s"] for g in s["report"]["segments"]] == [299.0, 299.0]
 
 
-def test_auto_reading_of_unchanging_values_says_so():
-    from govjax.data.records import interp_reading
-
-    for interp in ("auto", "change-point"):
-        text = interp_reading(interp, float("inf"), 1.0)[2]
-        assert "inf" not in text and "never change" in text
-
-
 def test_tune_estimates_its_cost_and_refuses_hours(ok_csv, capsys):
-    # 1e9 iterations on 179 s: 3 x 1e9 x 179 / 0.05 proxy steps + 4 x 179 / 0.05 exact steps
-    # = 1.074e13 steps, at 1e7 steps/s about 298 h
+    # 1e9 iterations on 179 s at dt 0.05 s (3580 steps; the proxy is the whole record at the
+    # same step): 2 members (the start and the box's centre) x (1 + 4 tangents) x (1e9 first
+    # round + half of a 5e8 second round) = 1.25e10 full simulations, x 3580 steps at 1e7
+    # steps/s: about 1243 h
     code, out, err = _run(["tune", "--data", ok_csv, "--dt", "0.05", "--max-freq-std", "default",
                            "--iterations", "1000000000"], capsys)
     assert code == 2 and out == ""
-    assert "about 298 h" in _one_line(err) and "fewer --iterations" in err
+    assert "about 1.24e+03 h" in _one_line(err) and "fewer --iterations" in err
 
 
 def test_synthetic_days_zero_names_only_days(capsys):

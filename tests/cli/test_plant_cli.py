@@ -11,7 +11,6 @@ import pytest
 
 from govjax.cli import main
 from govjax.data.readers import read_frequency
-from govjax.data.records import input_for_scan
 from govjax.model.plant import plant_from_dict, plant_to_toml
 
 from helpers import random_frequency
@@ -181,7 +180,7 @@ def test_turbine_gain_changes_the_frequency_std_as_the_linear_model_says(capsys,
     model within 2 % for K = 0.2, 0.4, 0.6 (at larger K the loop nears instability: the
     turbine's non-minimum-phase zero, and the std rises again). With the in-service settings
     themselves the measured frequency comes back whatever K."""
-    df, _, _ = input_for_scan(read_frequency(two_hours), "linear")
+    df = read_frequency(two_hours).df
     study = ["--kp", "2", "--ki", str(10 / 12)]
     sim = {k: run_json(capsys, ["simulate", "--data", two_hours, "--turbine-k", str(k)] + study)
            ["freq_std_hz"] for k in (0.2, 0.4, 0.6)}
@@ -203,7 +202,7 @@ def test_plant_file_against_the_independent_simulator(capsys, tmp_path, constant
                             "--ki", str(10 / 12), "--floating-dead-zone", "0.0002"])
     assert got["numerics"]["input_interp"] == "linear"
     assert got["settings"]["bp"] == 0.04          # from the in-service settings (Table 1 here)
-    df, _, _ = input_for_scan(read_frequency(path), "linear")
+    df = read_frequency(path).df
     ref = simulate_reference(df, ty=0.4, by=0.0006, td=0.13, Tw=1.9, K=0.55, M=9.5, D=0.8,
                              reference=dict(kp=1.5, ki=0.6), **study)
     assert got["distance_pu"] == pytest.approx(ref["distance_pu"], rel=0.02)

@@ -90,7 +90,7 @@ def test_parser_defaults_are_the_library_defaults():
     from govjax.data.readers import read_frequency
     from govjax.model.governor import GovernorParams, Mechanics
     from govjax.model.numerics import Numerics
-    from govjax.sim.segments import MIN_SEGMENT_S
+    from govjax.sim.study import Study
 
     def default(fn, name):
         return inspect.signature(fn).parameters[name].default
@@ -98,7 +98,7 @@ def test_parser_defaults_are_the_library_defaults():
     sim = _parsed("simulate")
     assert (sim.dt, sim.output_step) == (Numerics().dt, Numerics().output_step)
     assert sim.max_gap == default(read_frequency, "max_gap_s")
-    assert sim.min_segment == MIN_SEGMENT_S
+    assert sim.min_segment == default(Study, "min_segment_s")
     tn = _parsed("tune", "--max-freq-std", "default")
     assert tn.iterations == default(tune, "iterations")
     assert (tn.proxy_dt, float(tn.proxy_days)) == (Proxy().dt, Proxy().days)

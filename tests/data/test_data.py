@@ -55,7 +55,7 @@ def test_load_shared_format(tmp_path):
     assert rec.start == T0
     np.testing.assert_allclose(rec.hz, v)
     np.testing.assert_allclose(rec.df, (np.array(v) - 50) / 50)
-    assert rec.duration_s == 120.0
+    assert rec.duration_s == 119.0 and rec.span_s == 120.0   # first to last; to the end
     assert rec.report["unit"]["unit"] == "hz" and rec.report["unit"]["how"] == "detected"
     assert rec.report["columns"]["time"] == "time_utc"
     assert rec.report["rows_read"] == 120 and rec.report["duplicates_dropped"] == 0
@@ -351,22 +351,32 @@ def test_change_point_properties(steps):
         np.testing.assert_array_equal(y, x)
 
 
-def test_input_for_scan_modes():
+def _read(rec, interp="auto"):
+    """(scan input, scan interpolation, what was used) of the record's reading."""
+    r = data.decide(rec, interp)
+    return r.input_of(rec), r.scan, r.why
+
+
+def test_the_reading_modes():
     x, _ = staircase(hold=10)
     rec = FrequencyRecord(x, 1.0, None, "stairs", {})
-    df, si, used = data.input_for_scan(rec)
+    df, si, used = _read(rec)
     assert si == "linear" and used.startswith("change-point (auto")
     np.testing.assert_allclose(df, data.change_point_interpolate(rec.df))
     for mode in ("hold", "linear"):
-        df, si, used = data.input_for_scan(rec, mode)
+        df, si, used = _read(rec, mode)
         assert si == mode and np.array_equal(df, rec.df)
-    df, si, used = data.input_for_scan(rec, "change-point")
+    df, si, used = _read(rec, "change-point")
     assert si == "linear" and used.startswith("change-point (as requested")
     smooth = FrequencyRecord(50 + 0.01 * np.sin(np.arange(100) / 7), 1.0)
-    df, si, used = data.input_for_scan(smooth)
+    df, si, used = _read(smooth)
     assert si == "linear" and used.startswith("linear (auto") and np.array_equal(df, smooth.df)
     with pytest.raises(DataError, match="interp"):
-        data.input_for_scan(rec, "cubic")
+        _read(rec, "cubic")
+    never = FrequencyRecord(np.full(100, 50.01), 1.0)
+    for interp in ("auto", "change-point"):
+        text = _read(never, interp)[2]
+        assert "inf" not in text and "never change" in text
 
 
 # ----------------------------------------------------------------------------- spectra
@@ -401,7 +411,7 @@ def test_synthetic_month(month):
     assert 0.9 < month.report["rescaled_by"] < 1.1      # the PSD integrates to the fitted std
     assert month.report["seed"] == 2012 and "synthetic" in month.source
     assert "calibrated to" in month.source
-    _, si, used = data.input_for_scan(month)
+    _, si, used = _read(month)
     assert si == "linear" and used.startswith("linear (auto")    # smooth: no staircase
     assert abs(month.df).max() < 0.01
 
@@ -462,7 +472,7 @@ def test_shared_week(shared_week):
     assert rec.hz.std() == pytest.approx(0.0454, abs=2e-4)
     assert rec.hz.mean() - 50 == pytest.approx(0.00063, abs=5e-5)
     assert data.dominant_period_s(rec) == pytest.approx(60.0)
-    _, si, used = data.input_for_scan(rec)
+    _, si, used = _read(rec)
     assert si == "linear" and used.startswith("change-point")
 
 
@@ -474,7 +484,7 @@ def test_shared_week_loads_fast(shared_week_path):
 
 def test_committed_coefficients_match_the_week(shared_week):
     """experiments/fit_synthetic.py's fit, redone: the committed JSON is what the week gives."""
-    df_cp, _, _ = data.input_for_scan(shared_week, "change-point")
+    df_cp, _, _ = _read(shared_week, "change-point")
     fit = data.fit_synthetic_coefficients(50 + 50 * df_cp, 1.0, f_lo=1 / (7 * 86400.0))
     coef = data.synthetic_coefficients()
     for k in ("std_hz", "mean_offset_hz", "dominant_period_s"):
@@ -489,12 +499,8 @@ def test_synthetic_drives_the_governor_like_the_week(shared_week):
     """Calibration check through the governor: the default governor's guide-vane distance over
     the synthetic week is within 10 % of the measured (change-point) week's (measured: 61.9 vs
     63.8 strokes, open loop, dt 0.01 s, GVO at 0.2 s)."""
-    from govjax.sim import drivers as simulator
+    from govjax import Study
 
-    out = []
-    for rec in (shared_week, data.synthetic_nordic(days=7)):
-        df, si, _ = data.input_for_scan(rec)
-        r = simulator.simulate(df, numerics=Numerics(input_interp=si),
-                               closed_loop=False)
-        out.append(r.distance_pu)
+    out = [Study(rec).simulate(closed_loop=False).distance_pu
+           for rec in (shared_week, data.synthetic_nordic(days=7))]
     assert out[1] == pytest.approx(out[0], rel=0.10)

@@ -6,11 +6,12 @@ import jax
 import pytest
 
 from govjax import GovernorParams, Mechanics, Numerics
+from govjax.model.plant import PlantConstants
 from govjax.sim.drivers import simulate_traced
 from govjax.sim.engine import make_config
-from govjax.sim.sensitivity import gradients
 
-from helpers import random_frequency
+
+from helpers import random_frequency, study
 
 STUDY = GovernorParams(kp=3.0, ki=0.8)
 OUTS = ("distance_pu", "freq_std_hz")
@@ -20,16 +21,17 @@ H = 1e-6  # s, the finite-difference step (both sides stay within one interpolat
 @pytest.fixture(scope="module")
 def run():
     df = random_frequency(300, seed=4)
-    cfg = make_config(1.0, Numerics(), "exact")
-    f = jax.jit(lambda m: simulate_traced(STUDY, df, cfg, 0.0, mech=m))
+    cfg = make_config(1.0, Numerics(input_interp="linear"), "exact")
+    f = jax.jit(lambda m: simulate_traced(STUDY, df, cfg, 0.0,
+                                          plant=PlantConstants(actuator=m)))
 
     def at(td):
         r = f(Mechanics(by=0.0, td=td))
         return {o: float(getattr(r, o)) for o in OUTS}
 
     def grad(td):
-        return gradients(df, STUDY, mode="exact", wrt=("td",), mech=Mechanics(by=0.0, td=td),
-                         outputs=OUTS)["grad"]
+        return study(df, mech=Mechanics(by=0.0, td=td)).gradients(
+            STUDY, mode="exact", wrt=("td",), outputs=OUTS)["grad"]
 
     return at, grad
 

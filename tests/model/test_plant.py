@@ -9,7 +9,7 @@ from govjax.model.governor import GovernorParams, Mechanics
 from govjax.model.grid import GridParams
 from govjax.model.plant import (DEFAULT_PLANT, KEYS, Plant, PlantError, Unit, parse_plant,
                                 plant_dict, plant_from_dict, plant_to_toml, read_plant,
-                                simulation_kwargs, with_overrides)
+                                PlantConstants, constants_of, with_overrides)
 
 PLANTS = Path(__file__).resolve().parents[2] / "data" / "plants"
 
@@ -138,8 +138,10 @@ def test_overrides_record_the_changed_values_only():
         with_overrides(DEFAULT_PLANT, mass=3.0)
 
 
-def test_simulation_keywords():
-    kw = simulation_kwargs(ODD)
-    assert kw["mech"] is ODD.actuator and kw["grid"] is ODD.grid
-    assert kw["reference"] == ODD.settings
-    assert simulation_kwargs(DEFAULT_PLANT)["reference"] == GovernorParams()
+def test_the_plant_in_the_one_form_the_simulators_take():
+    c = constants_of(ODD)
+    assert c.actuator is ODD.actuator and c.grid is ODD.grid and c.reference == ODD.settings
+    assert constants_of(DEFAULT_PLANT) == PlantConstants()
+    assert constants_of(c) is c
+    with pytest.raises(TypeError, match="Plant"):
+        constants_of(dict(mech=ODD.actuator))

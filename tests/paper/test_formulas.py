@@ -9,6 +9,8 @@ from govjax.paper import formulas as F
 from govjax import paper
 from govjax.paper.reproduce import _formula_columns
 
+from helpers import simulate
+
 
 def test_default_distances_in_strokes():
     assert round(F.distance(), 1) == 243.7                       # Table 3
@@ -73,7 +75,7 @@ def test_sinusoid_distance_of_the_simulator_follows_eq16_when_mechanics_are_idea
     a = 0.00035
     df = a * np.sin(2 * np.pi * t / 60.0)
     mech = Mechanics(ty=0.02, by=0.0, td=0.0)
-    r = govjax.simulate(df, GovernorParams(), numerics=Numerics(output_step=0.2), mech=mech,
-                        closed_loop=False)
+    r = simulate(df, GovernorParams(), numerics=Numerics(output_step=0.2, input_interp="linear"),
+                 mech=mech, closed_loop=False)
     expect = F.distance(amplitude=a, t_total=6 * 3600)
     assert r.distance_pu == pytest.approx(expect, rel=0.01)

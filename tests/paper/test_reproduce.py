@@ -13,30 +13,27 @@ settings' effect (each test's docstring gives its bound and why).
 import numpy as np
 import pytest
 
-from govjax import paper
-from govjax.data import input_for_scan
+from dataclasses import replace
+
+from govjax import Study, paper
 from govjax.paper.reproduce import REPRODUCE_NUMERICS, reproduce_table
-from govjax.sim.drivers import simulate
 
 
 @pytest.fixture(scope="module")
-def week_input(shared_week):
-    df, scan_interp, used = input_for_scan(shared_week, "auto")
-    assert used.startswith("change-point")
-    return df, REPRODUCE_NUMERICS.__class__(**{**REPRODUCE_NUMERICS.__dict__,
-                                                "input_interp": scan_interp})
+def week(shared_week):
+    st = Study(shared_week, numerics=REPRODUCE_NUMERICS)
+    assert st.reading.used == "change-point"
+    return st
 
 
 @pytest.fixture(scope="module")
-def table3(week_input):
-    df, nu = week_input
-    return reproduce_table(3, df, numerics=nu)
+def table3(week):
+    return reproduce_table(3, week)
 
 
 @pytest.fixture(scope="module")
-def table4(week_input):
-    df, nu = week_input
-    return reproduce_table(4, df, numerics=nu)
+def table4(week):
+    return reproduce_table(4, week)
 
 
 def _pct(rows, sim_key, paper_key) -> tuple:
@@ -108,9 +105,8 @@ def test_table3_row5_has_the_most_movements_with_second_to_second_input(shared_w
     the 1 s samples). Interpolating between the change points removes everything faster than
     ~10 s, and then row 3 (Kp 5, Ki 25/12) moves slightly more often (137 % against 134 %):
     the amount depends on the input's high-frequency content (see experiments/results)."""
-    df, scan_interp, _ = input_for_scan(shared_week, "linear")
-    nu = REPRODUCE_NUMERICS
-    res = [simulate(df, r.settings, numerics=nu, closed_loop=False) for r in paper.TABLE3]
+    st = Study(shared_week, numerics=replace(REPRODUCE_NUMERICS, input_interp="linear"))
+    res = [st.simulate(r.settings, closed_loop=False) for r in paper.TABLE3]
     amounts = [r.movements for r in res]
     dist = [r.distance_pu for r in res]
     assert int(np.argmax(amounts)) == 4

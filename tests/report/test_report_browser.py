@@ -18,6 +18,7 @@ import pytest
 
 from govjax.data import synthetic_nordic
 from govjax.report.page import build_report
+from govjax.sim.study import Study
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -73,7 +74,7 @@ def test_report_renders_offline_in_chromium(tmp_path):
     front.write_text(json.dumps(dict(points=FRONT)))
     rec = synthetic_nordic(days=0.005, seed=3)          # 7 minutes at 1 s
     t0 = time.perf_counter()
-    res = build_report(rec, tmp_path / "r", quick=True, tables=(), recommend=False,
+    res = build_report(Study(rec), tmp_path / "r", quick=True, tables=(), recommend=False,
                        pareto=str(front), command="govjax report --test")
     print(f"report built in {time.perf_counter() - t0:.1f} s")
     html = Path(res["files"][0])

@@ -1,7 +1,8 @@
 """An independent plain-Python implementation of docs/model.md, for checking the JAX scans.
 
 Written from docs/model.md's equations, not from govjax's step functions: one loop over
-integration steps with Python floats, storing nothing but the running sums.
+integration steps with Python floats, storing nothing but the running sums. Every governor
+starts at rest at the record's first sample (docs/model.md section 5).
 """
 
 from __future__ import annotations
@@ -40,9 +41,16 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
     if frac < 1e-9:
         frac = 0.0
 
-    def new_gov():
+    def new_gov(e0, ki, bp, edz, efdz):
+        # at rest at the constant error e0 (docs/model.md section 5): the dead zone's output,
+        # the play operator reached from 0 (trailing its input by half its band), the PI at
+        # eps = 0 (y = e_f / bp, x = Ki I), the servo leading the backlash by half its width;
         # e_f (linear filter), play output, integral, lag, backlash output, z history (newest last)
-        return {"lin": 0.0, "fdz": 0.0, "I": 0.0, "x": 0.0, "z": 0.0, "hist": [0.0] * (n_d + 1)}
+        e1 = e0 - edz if e0 > edz else (e0 + edz if e0 < -edz else 0.0)
+        f = e1 - efdz / 2 if e1 > efdz / 2 else (e1 + efdz / 2 if e1 < -efdz / 2 else 0.0)
+        y = f / bp
+        x = y + (0.5 * by if y > 0 else (-0.5 * by if y < 0 else 0.0))
+        return {"lin": f, "fdz": f, "I": x / ki, "x": x, "z": y, "hist": [y] * (n_d + 1)}
 
     def gov_step(g, e, kp, ki, bp, tf_a, edz, efdz):
         # dead zone
@@ -74,14 +82,16 @@ def simulate_reference(df, *, kp=1.0, ki=5 / 12, bp=0.04, tf=0.0, dead_zone=0.0,
         g["I"] += eps * dt
         return y
 
-    gov = new_gov()
-    ref, cl = new_gov(), new_gov()
-    q_ref = q_cl = 0.0
-    yr_prev = yc_prev = 0.0  # the plants' GVO at the previous step
+    e0 = -df[0]
+    gov = new_gov(e0, ki, bp, dead_zone, floating_dead_zone)
+    ref = new_gov(e0, rs["ki"], rs["bp"], rs["dead_zone"], rs["floating_dead_zone"])
+    cl = new_gov(e0, ki, bp, dead_zone, floating_dead_zone)
+    q_ref, q_cl = ref["z"], cl["z"]   # the plants' lag states, at rest at their GVO
+    yr_prev, yc_prev = ref["z"], cl["z"]  # the plants' GVO at the previous step
     f_cl = df[0]
     w_f = D * df[0]
-    # movement counter
-    y_prev, direction, cur, count, dist = 0.0, 0, 0.0, 0, 0.0
+    # movement counter, from the GVO at rest
+    y_prev, direction, cur, count, dist = gov["z"], 0, 0.0, 0, 0.0
     s1 = s2 = 0.0
     n_stat = 0
     samples = []  # the open-loop GVO at every output sample (``record``)

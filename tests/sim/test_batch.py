@@ -4,11 +4,12 @@ import jax
 import numpy as np
 import pytest
 
-from govjax import GovernorParams, GridParams, Mechanics, Numerics, simulate
+from govjax import GovernorParams, Numerics
+from govjax.model.plant import PlantConstants
 from govjax.sim import batch as bt
 from govjax.sim import engine as sm
 
-from helpers import random_frequency
+from helpers import random_frequency, simulate
 
 SETTINGS = [
     GovernorParams(),
@@ -37,8 +38,10 @@ def _check(r, df, settings, **kw):
                 assert getattr(r, k)[i] == pytest.approx(want, rel=1e-12, abs=1e-16), (i, k)
         if np.isnan(a.movements):
             continue
-        if kw.get("mode") == "smooth":  # a real number, summed in another order: as the others
-            assert r.movements[i] == pytest.approx(a.movements, rel=1e-12), i
+        if kw.get("mode") == "smooth":
+            # a real number: the smooth sign is dy / (0.01 T), so a rounding of 1e-18 pu in a
+            # GVO step (the batch adds in another order) moves it by 1e-10 at T = 1e-6
+            assert r.movements[i] == pytest.approx(a.movements, rel=1e-10), i
         else:
             assert r.movements[i] == a.movements, i
 
@@ -76,11 +79,11 @@ def test_settings_forms_agree(record):
 
 
 def test_reference_governor_stays_unbatched():
-    cfg = sm.make_config(1.0)
+    cfg = sm.make_config(1.0, Numerics(input_interp="linear"))
     init, chunk, _ = bt._compiled(cfg, None)
     p = bt.stack_settings(SETTINGS[:4])
-    consts = (Mechanics(), GridParams(), GovernorParams())
-    s = jax.eval_shape(init, p, 0.0, consts)
+    consts = PlantConstants()
+    s = jax.eval_shape(init, p, 0.0, 0.0, consts)
     xs = (jax.ShapeDtypeStruct((10,), np.float64), jax.ShapeDtypeStruct((10,), bool))
     out = jax.eval_shape(chunk, p, 0.0, s, xs, consts)
     assert out.loop.ref.x.shape == () and out.loop.w_f.shape == ()

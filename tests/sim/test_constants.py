@@ -9,12 +9,20 @@ import pytest
 
 from govjax import GovernorParams, GridParams, Mechanics, Numerics
 from govjax.sim import engine as sm
-from govjax.sim.drivers import simulate, simulate_traced
+from govjax.model.plant import PlantConstants
+from govjax.sim.drivers import simulate_traced
 from govjax.sim.engine import make_config
-from govjax.sim.sensitivity import CONSTANTS, MECH_WRT, gradients
+from govjax.sim.sensitivity import CONSTANTS, MECH_WRT
 
-from helpers import random_frequency
+from helpers import random_frequency, simulate, study, trace
 from reference import simulate_reference
+
+LINEAR = Numerics(input_interp="linear")
+
+
+def gradients(df, params=GovernorParams(), *, mech=None, **kw):
+    """``Study.gradients`` of the array ``df`` read linearly (``helpers.study``)."""
+    return study(df, mech=mech).gradients(params, **kw)
 
 MECH = Mechanics(ty=0.4, by=0.0006, td=0.234)
 GRID = GridParams(k=0.6, tw=2.0, m=8.0, d=0.8, tp=0.2)
@@ -66,10 +74,11 @@ def test_new_constants_do_not_recompile(hour):
                                                          GovernorParams(kp=4.0))):
         simulate(df, mech=mech, grid=grid, reference=refp, numerics=nu)
     assert sm.run_chunk_jit._cache_size() == before
-    cfg = make_config(1.0, Numerics(), "smooth")
+    cfg = make_config(1.0, LINEAR, "smooth")
     compiles = []
     f = jax.jit(lambda m, g: (compiles.append(1), simulate_traced(
-        GovernorParams(), df, cfg, 1e-6, mech=m, grid=g).freq_std_hz)[1])
+        GovernorParams(), df, cfg, 1e-6, plant=PlantConstants(actuator=m, grid=g)
+    ).freq_std_hz)[1])
     a = f(Mechanics(), GridParams())
     b = f(MECH, GRID)
     assert len(compiles) == 1 and float(a) != float(b)
@@ -91,8 +100,9 @@ def twenty_min(hour):
 
 def _fd(hour, name, base_mech, base_grid, temperature, mode, study=None):
     study = STUDY if study is None else study
-    cfg = make_config(1.0, Numerics(), mode)
-    f = jax.jit(lambda m, g: simulate_traced(study, hour, cfg, temperature, mech=m, grid=g))
+    cfg = make_config(1.0, LINEAR, mode)
+    f = jax.jit(lambda m, g: simulate_traced(study, hour, cfg, temperature,
+                                             plant=PlantConstants(actuator=m, grid=g)))
 
     def at(x):
         if name in MECH_WRT:
@@ -169,31 +179,12 @@ def test_the_delay_is_differentiable_in_its_value():
         assert float(jax.grad(y)(td)) == pytest.approx((z_old - z_n) / 0.01, rel=1e-9)
 
 
-def test_every_driver_takes_the_plant_and_the_reference_alike(hour):
-    """simulate_batch, simulate_time_parallel (one chunk: exact), simulate_dfs and trace give
-    simulate's numbers for a non-default plant and reference."""
-    from govjax.sim.batch import simulate_batch
-    from govjax.sim.drivers import trace
-    from govjax.sim.parallel import simulate_time_parallel
-    from govjax.sim.segments import simulate_dfs
-
+def test_the_reference_governor_is_the_in_service_settings(hour):
+    """The trace's reference GVO is the in-service settings' own open-loop GVO (every driver
+    taking the plant alike is tests/sim/test_contract.py's table)."""
     df = hour[:601]
     kw = dict(mech=MECH, grid=GRID, reference=IN_SERVICE)
-    sets = [STUDY, GovernorParams(kp=0.5, ki=0.2)]
-    want = [simulate(df, p, **kw) for p in sets]
-    b = simulate_batch(df, sets, **kw)
-    t = simulate_time_parallel(df, sets[0], n_chunks=1, **kw)
-    s = simulate_dfs([df], sets[0], min_segment_s=0.0, **kw).total
-    for k in ("distance_pu", "freq_std_hz", "freq_mean_offset_hz"):
-        for i, w in enumerate(want):
-            assert b_val(b, k, i) == pytest.approx(getattr(w, k), rel=1e-12), (k, i)
-        assert getattr(t, k) == pytest.approx(getattr(want[0], k), rel=1e-12), k
-        assert getattr(s, k) == pytest.approx(getattr(want[0], k), rel=1e-12), k
-    tr = trace(df, sets[0], duration_s=599, **kw)
-    ref = _reference(df, sets[0], MECH, GRID, IN_SERVICE._asdict(), record=True)
-    np.testing.assert_allclose(tr["y_open"], ref["y_open"][:tr["y_open"].size], rtol=0,
-                               atol=1e-12 * np.max(np.abs(tr["y_open"])))
-    # the reference governor's GVO is the in-service settings' open-loop GVO
+    tr = trace(df, STUDY, duration_s=599, **kw)
     own = trace(df, IN_SERVICE, duration_s=599, **kw)
     np.testing.assert_allclose(tr["y_ref"], own["y_open"], rtol=0, atol=1e-15)
 
@@ -206,8 +197,8 @@ def test_the_buffer_fits_the_delay_and_gives_what_a_long_one_gives(hour):
     """Without a stated largest delay the buffer is the actuator's delay rounded up to a power
     of two of steps (Table 1's 0.097 s at dt 0.01 s needs 10 entries: 16), and gives the same
     figures as the 1 s buffer."""
-    assert make_config(1.0, mech=Mechanics()).step.buffer_len == 16
-    assert make_config(1.0, mech=MECH).step.buffer_len == 32            # 0.234 s: 24 entries
+    assert make_config(1.0, LINEAR, mech=Mechanics()).step.buffer_len == 16
+    assert make_config(1.0, LINEAR, mech=MECH).step.buffer_len == 32    # 0.234 s: 24 entries
     short = simulate(hour[:301], mech=MECH, grid=GRID)
     long_ = simulate(hour[:301], mech=MECH, grid=GRID, numerics=Numerics(max_delay=1.0))
     for k in ("distance_pu", "movements", "freq_std_hz"):

@@ -8,10 +8,10 @@ import textwrap
 
 import pytest
 
-from govjax import GovernorParams, Numerics, simulate
+from govjax import GovernorParams, Numerics
 from govjax.sim.parallel import chunk_layout, simulate_time_parallel
 
-from helpers import random_frequency
+from helpers import random_frequency, simulate
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 

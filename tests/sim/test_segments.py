@@ -7,14 +7,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from govjax import Numerics, cli
-
-from govjax.sim import drivers as simulator
+from govjax import Numerics, Study, cli
 from govjax.data import DataError, FrequencyRecord, synthetic_nordic
 from govjax.data.readers import read_frequency
-from govjax.data.segments import SegmentedRecord, inputs_for_scan
+from govjax.data.segments import SegmentedRecord
 from govjax.sim.indicators import merge_mean_std
-from govjax.sim.segments import simulate_dfs, simulate_segments
+
+from helpers import simulate
 
 T0 = pd.Timestamp("2015-01-01", tz="UTC")
 
@@ -36,10 +35,9 @@ def test_merge_moments_is_exact():
 
 
 def test_simulate_segments_sums_and_merges(two_parts):
-    nu = Numerics(threshold=1e-4)
-    res = simulate_segments(two_parts, numerics=nu, interp="linear")
-    parts = [simulator.simulate(s.df, numerics=nu) for s in two_parts.segments]
-    t = res.total
+    nu = Numerics(threshold=1e-4, input_interp="linear")
+    t = Study(two_parts, numerics=nu).simulate()
+    parts = [simulate(s.df, numerics=nu) for s in two_parts.segments]
     assert t.distance_pu == pytest.approx(sum(p.distance_pu for p in parts), rel=1e-12)
     assert t.movements == sum(p.movements for p in parts)
     assert t.duration_s == sum(p.duration_s for p in parts)
@@ -47,26 +45,25 @@ def test_simulate_segments_sums_and_merges(two_parts):
     meas = np.concatenate([s.hz[:-1] for s in two_parts.segments])
     assert t.measured_mean_offset_hz == pytest.approx(50 - meas.mean(), abs=1e-12)
     assert t.measured_std_hz == pytest.approx(meas.std(), rel=1e-9)
-    d = res.as_dict()
+    d = t.as_dict()
     assert d["segments"]["simulated"] == 2 and len(d["segments"]["per_segment"]) == 2
     json.dumps(d, allow_nan=False)
-    # the same through prepared arrays
-    dfs, si, _ = inputs_for_scan(two_parts, "linear")
-    again = simulate_dfs(dfs, numerics=nu)
-    assert again.total.distance_pu == pytest.approx(t.distance_pu, rel=1e-12)
+    # the same through the batch path
+    again = Study(two_parts, numerics=nu).simulate_batch([Study(two_parts).plant.settings])
+    assert float(again.distance_pu[0]) == pytest.approx(t.distance_pu, rel=1e-12)
 
 
 def test_short_segments_are_skipped_and_listed(two_parts):
     c = FrequencyRecord(two_parts.segments[1].hz[:30], 1.0, T0 + pd.Timedelta(seconds=8000))
     rec = SegmentedRecord(two_parts.segments + (c,), "three", {})
-    res = simulate_segments(rec, min_segment_s=60)
+    res = Study(rec, min_segment_s=60).simulate()
     assert len(res.skipped) == 1 and res.skipped[0]["index"] == 2
     assert "min_segment_s" in res.skipped[0]["why"]
 
 
 def test_segmented_record_refuses_to_be_one_array(two_parts):
     for attr in ("hz", "df"):
-        with pytest.raises(DataError, match="simulate_segments"):
+        with pytest.raises(DataError, match="Study"):
             getattr(two_parts, attr)
     assert two_parts.n == 6000 and two_parts.span_s == 7000.0
     assert two_parts.longest() is two_parts.segments[0]
@@ -93,8 +90,7 @@ def test_cli_simulate_and_reproduce_on_segments(gap_file, capsys):
     assert out["duration_s"] == pytest.approx(2999 + 2399)
     assert len(out["data"]["segments"]) == 2
     rec = read_frequency(gap_file)
-    parts = [simulator.simulate(s.df, numerics=Numerics(input_interp="linear"))
-             for s in rec.segments]
+    parts = [simulate(Study(rec).reading.input_of(s)) for s in rec.segments]
     assert out["distance_pu"] == pytest.approx(sum(p.distance_pu for p in parts), rel=1e-9)
     assert cli.main(["simulate", "--data", str(gap_file), "--allow-long-gaps", "--json",
                      "--no-progress"]) == 0
@@ -118,7 +114,7 @@ def test_cli_trace_and_spectrum_pick_a_segment(gap_file, capsys, tmp_path):
 
 def test_merged_segments_sum_their_minutes_outside_the_band_and_damage_proxy():
     from govjax.sim.drivers import SimResult
-    from govjax.sim.segments import merge_results
+    from govjax.sim.study import merge_results
 
     a = SimResult(1.0, 2, 1.0, 0.0, 0.01, 0.0, 0.01, 60.0, 1.5, 2.0, 0.25)
     b = SimResult(2.0, 3, 2.0, 0.0, 0.01, 0.0, 0.01, 120.0, 0.5, 1.0, 0.5)

@@ -6,10 +6,10 @@ import pytest
 
 import govjax
 from govjax import GovernorParams, Numerics
-from govjax.sim.drivers import simulate, simulate_traced, trace
+from govjax.sim.drivers import simulate_traced
 from govjax.sim.engine import make_config
 
-from helpers import random_frequency
+from helpers import random_frequency, simulate, trace
 from reference import simulate_reference
 
 
@@ -47,7 +47,7 @@ def test_chunking_and_padding_do_not_change_results(hour):
 def test_traced_whole_run_equals_chunked_loop(hour):
     import jax
 
-    cfg = make_config(1.0, Numerics())
+    cfg = make_config(1.0, Numerics(input_interp="linear"))
     f = jax.jit(lambda p, df: simulate_traced(p, df, cfg, chunk_intervals=600))
     r = f(GovernorParams(kp=2.0), hour)
     base = simulate(hour, GovernorParams(kp=2.0))
@@ -83,7 +83,7 @@ def test_trace_window_is_consistent_with_the_record(hour):
     (dict(output_step=0.3), "must divide"),
     (dict(output_step=0.015), "whole number"),
     (dict(dt=0.2), "too coarse"),
-    (dict(input_interp="cubic"), "input_interp"),
+    (dict(input_interp="cubic"), "interp"),
     (dict(threshold=-1.0), "threshold"),
 ])
 def test_bad_numerics_are_refused(hour, bad, msg):
@@ -105,39 +105,10 @@ def test_bad_mechanics_and_input_are_refused(hour):
     with pytest.raises(ValueError, match="ty"):
         simulate(hour[:100], mech=govjax.Mechanics(ty=0.0))
     with pytest.raises(ValueError, match="Hz"):
+        govjax.simulate(50 + hour[:100])
+    with pytest.raises(ValueError, match="Hz"):
         simulate(50 + hour[:100])
     x = hour[:100].copy()
     x[10] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         simulate(x)
-
-
-def _drivers():
-    from govjax.sim.batch import simulate_batch
-    from govjax.sim.parallel import simulate_time_parallel
-    from govjax.sim.segments import simulate_dfs
-    from govjax.sim.sensitivity import gradients
-
-    return dict(
-        simulate=lambda df, **k: simulate(df, **k),
-        trace=lambda df, **k: trace(df, duration_s=10.0, **k),
-        batch=lambda df, **k: simulate_batch(df, [GovernorParams()], **k),
-        parallel=lambda df, **k: simulate_time_parallel(df, n_chunks=2, **k),
-        segments=lambda df, **k: simulate_dfs([df], min_segment_s=0.0, **k),
-        gradients=lambda df, **k: gradients(df, **k))
-
-
-@pytest.mark.parametrize("driver", sorted(_drivers()))
-def test_every_driver_checks_its_inputs_alike(hour, driver):
-    run = _drivers()[driver]
-    x = hour[:100].copy()
-    x[10] = np.nan
-    with pytest.raises(ValueError, match="NaN"):
-        run(x)
-    if driver != "segments":    # a one-sample segment is skipped there, and listed
-        with pytest.raises(ValueError, match="at least two samples"):
-            run(hour[:1])
-    with pytest.raises(ValueError, match="interval_s"):
-        run(hour[:100], interval_s=0.0)
-    with pytest.raises(ValueError, match="Hz"):
-        run(50 + hour[:100])

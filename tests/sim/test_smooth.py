@@ -11,11 +11,16 @@ from hypothesis import given, settings, strategies as st
 import govjax
 from govjax import GovernorParams, Numerics
 from govjax.model import filters
-from govjax.sim.sensitivity import WRT, gradients
 from govjax.sim.engine import make_config
 from govjax.sim.drivers import simulate_traced
+from govjax.sim.sensitivity import WRT
 
-from helpers import random_frequency
+from helpers import random_frequency, simulate, study
+
+
+def gradients(df, params=GovernorParams(), **kw):
+    """``Study.gradients`` of the array ``df`` read linearly (``helpers.study``)."""
+    return study(df).gradients(params, **kw)
 
 ALL_ON = GovernorParams(kp=2.0, ki=10 / 12, tf=1.0, dead_zone=0.0001, floating_dead_zone=0.0002)
 
@@ -61,7 +66,7 @@ def test_smooth_play_does_not_creep_inside_its_band():
 
 # ---------------------------------------------------------------- gradients
 def _fd_objective(df, temperature):
-    cfg = make_config(1.0, Numerics(), mode="smooth")
+    cfg = make_config(1.0, Numerics(input_interp="linear"), mode="smooth")
     return jax.jit(lambda p: simulate_traced(p, df, cfg, temperature))
 
 
@@ -158,19 +163,17 @@ def test_smooth_tends_to_exact_on_a_day_of_measured_data(shared_week, point):
     sensitivity: with dead zones inside the loop it hunts, and perturbing the input by 1e-10 pu
     (5 nHz) already moves its std by ~3e-4 relative, so the floor is ten times the largest such
     change (and at least 1e-4)."""
-    from govjax.data import input_for_scan
-
-    day = shared_week.slice(0, 86400)
-    df, scan_interp, _ = input_for_scan(day)
-    nu = Numerics(input_interp=scan_interp, threshold=0.0)
-    exact = govjax.simulate(df, point, numerics=nu)
+    day = govjax.Study(shared_week.slice(0, 86400))
+    assert day.reading.used == "change-point"
+    df, nu = day.inputs[0], day.numerics
+    exact = day.simulate(point)
     wiggle = np.sin(np.arange(df.size))
-    sens = max(abs(govjax.simulate(df + eps * wiggle, point, numerics=nu, open_loop=False)
+    sens = max(abs(simulate(df + eps * wiggle, point, numerics=nu, open_loop=False)
                    .freq_std_hz / exact.freq_std_hz - 1) for eps in (1e-12, 1e-10, 1e-8))
     floors = dict(distance_pu=1e-4, freq_std_hz=max(1e-4, 10 * sens), movements=2e-3)
     gaps = {k: [] for k in floors}
     for T in (1e-4, 1e-5, 1e-6, 1e-7):
-        s = govjax.simulate(df, point, numerics=nu, mode="smooth", temperature=T)
+        s = day.simulate(point, mode="smooth", temperature=T)
         for k in floors:
             gaps[k].append(abs(getattr(s, k) / getattr(exact, k) - 1))
     for k, g in gaps.items():

@@ -12,7 +12,7 @@ import govjax
 from govjax import GovernorParams, Numerics
 from govjax.sim import wear as w
 
-from helpers import random_frequency
+from helpers import random_frequency, simulate, trace
 from sim.reference import simulate_reference  # tests/sim/reference.py
 
 
@@ -107,19 +107,20 @@ def test_wear_exponents_parse_and_reject():
 def check_power_against_the_turbine_on_the_gvo(df, r):
     """The power block: the ``rainflow`` package's count of the unit's power computed from the
     GVO at every integration step by the turbine model's discretisation (``HydroTurbine``'s
-    ``hold_lag``, K = 1, Tw 1.5 s; in Python floats), sampled at the output step 0.2 s; dt
-    0.01 s, linear input."""
+    ``hold_lag``, K = 1, Tw 1.5 s; in Python floats) from rest at the GVO's first value,
+    sampled at the output step 0.2 s; dt 0.01 s, linear input."""
     from govjax.model.turbine import hold_coefficients, hold_lag
     from govjax.sim.drivers import simulate_gvo
 
-    y = np.asarray(simulate_gvo(df, numerics=Numerics(output_step=0.01))).tolist()
+    y = np.asarray(simulate_gvo(df, numerics=Numerics(output_step=0.01,
+                                                      input_interp="linear"))).tolist()
     a, b = (float(v) for v in hold_coefficients(1.5, 0.01))
-    q, y_prev, p = 0.0, 0.0, [0.0]
+    q, y_prev, p = y[0], y[0], []      # the turbine at rest at the GVO's first (rest) value
     for v in y:
         q = hold_lag(q, y_prev, v, a, b)
         p.append(3.0 * q - 2.0 * v)
         y_prev = v
-    c_ref, d_ref = reference_figures(np.concatenate([[0.0], np.asarray(p)[1::20]]))
+    c_ref, d_ref = reference_figures(np.asarray(p)[0::20])
     assert r["cycles"] == c_ref
     np.testing.assert_allclose([r["damage_sum"][m] for m in ("1", "3", "5")], d_ref, rtol=1e-9)
 
@@ -129,16 +130,16 @@ def test_simulate_wear_half_travel_and_chunking():
     scan); chunks of 60 s give the figures of one 300 s chunk; the other figures unchanged;
     the power block as ``check_power_against_the_turbine_on_the_gvo``."""
     df = random_frequency(300, seed=2)
-    plain = govjax.simulate(df, closed_loop=False)
-    r = govjax.simulate(df, closed_loop=False, wear=True)
+    plain = simulate(df, closed_loop=False)
+    r = simulate(df, closed_loop=False, wear=True)
     for k in ("distance_pu", "movements", "raw_distance_pu", "measured_std_hz", "duration_s"):
         assert getattr(r, k) == getattr(plain, k), k
     assert np.isnan(r.damage_proxy)
     assert r.measured_minutes_outside_band == plain.measured_minutes_outside_band
     g = r.wear["gvo"]
     assert 2 * g["damage_sum"]["1"] == pytest.approx(r.raw_distance_pu, rel=1e-12)
-    chunked = govjax.simulate(df, numerics=Numerics(chunk_intervals=60), closed_loop=False,
-                              wear=True).wear
+    chunked = simulate(df, numerics=Numerics(chunk_intervals=60, input_interp="linear"),
+                       closed_loop=False, wear=True).wear
     for sig in ("gvo", "power"):
         assert chunked[sig]["cycles"] == r.wear[sig]["cycles"]
         for m, v in r.wear[sig]["damage_sum"].items():
@@ -149,11 +150,11 @@ def test_simulate_wear_half_travel_and_chunking():
 
 def _gvo_check(df, interp, p=GovernorParams(kp=2.0, ki=0.8333)):
     """govjax's GVO rainflow figures against rainflow's count of the reference loop's GVO."""
-    r = govjax.simulate(df, p, numerics=Numerics(input_interp=interp), open_loop=True,
-                        closed_loop=False, wear=True).wear["gvo"]
+    r = simulate(df, p, numerics=Numerics(input_interp=interp), open_loop=True,
+                 closed_loop=False, wear=True).wear["gvo"]
     ref = simulate_reference(df, kp=p.kp, ki=p.ki, interp=interp, closed_loop=False,
                              record=True)
-    c_ref, d_ref = reference_figures([0.0] + ref["y_open"])
+    c_ref, d_ref = reference_figures(ref["y_open"])  # from the GVO at rest at the start
     assert abs(r["cycles"] / c_ref - 1) < 0.01, (r["cycles"], c_ref)
     for m, d in zip(("1", "3", "5"), d_ref):
         assert abs(r["damage_sum"][m] / d - 1) < 0.02, (m, r["damage_sum"][m], d)
@@ -163,20 +164,16 @@ def _gvo_check(df, interp, p=GovernorParams(kp=2.0, ki=0.8333)):
 def test_gvo_rainflow_equals_an_independent_count_on_minutes_of_a_held_out_day(shared_week):
     """30 minutes of the held-out day 2015-01-05 (change-point input, dt 0.01 s, GVO at 0.2 s,
     threshold 0): cycles within 1 %, damage sums within 2 %."""
-    from govjax.data import input_for_scan
-
-    df, interp, _ = input_for_scan(shared_week.slice(4 * 86400 + 36000, 4 * 86400 + 37800))
-    cyc, ref = _gvo_check(df, interp)
+    st = govjax.Study(shared_week.slice(4 * 86400 + 36000, 4 * 86400 + 37800))
+    cyc, ref = _gvo_check(st.inputs[0], st.reading.scan)
     assert cyc > 10
 
 
 @pytest.mark.slow
 def test_gvo_rainflow_equals_an_independent_count_on_a_held_out_day(shared_week):
     """The whole held-out day 2015-01-05 (the measured week's fifth day), same numerics."""
-    from govjax.data import input_for_scan
-
-    df, interp, _ = input_for_scan(shared_week.slice(4 * 86400, 5 * 86400))
-    _gvo_check(df, interp)
+    st = govjax.Study(shared_week.slice(4 * 86400, 5 * 86400))
+    _gvo_check(st.inputs[0], st.reading.scan)
 
 
 def test_minutes_outside_the_band_equal_a_count_on_the_recorded_trace():
@@ -184,8 +181,8 @@ def test_minutes_outside_the_band_equal_a_count_on_the_recorded_trace():
     on ``trace``'s recorded frequency at the input readings; the measured ones a count on the
     input. dt 0.01 s, linear input, readings every 1 s."""
     df = random_frequency(400, seed=9, std_hz=0.09)
-    r = govjax.simulate(df[:-1])
-    tr = govjax.sim.drivers.trace(df, duration_s=df.size - 2)
+    r = simulate(df[:-1])
+    tr = trace(df, duration_s=df.size - 2)
     n_out = 5                                   # output samples per 1 s interval at 0.2 s
     f_cl = tr["f_cl_hz"][::n_out]
     assert f_cl.size == df.size - 2

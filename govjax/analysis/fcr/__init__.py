@@ -14,7 +14,7 @@ What is checked, for any ``GovernorParams`` (plus ``Mechanics`` and a turbine mo
   on ramps 6-8, Req. 2 and 3 (Eq. 4) on ramp 5 (to 49.0 / 51.0 Hz), Req. 4 (Fig. 5) on ramps 1-2.
 - Both   Req. 8 (§3.2, Eq. 10): min |1 + F F_FME G_stab| >= 0.43 x 0.95, every crossing of the
   negative real axis at Re > -0.5915, and no unstable closed-loop pole (encirclements of -1 of
-  the whole Nyquist curve, and the unit's own droop loop, ``model.linear.linear_stability``).
+  the whole Nyquist curve, and the unit's own droop loop, ``model.linear.stability``).
 - Both   Req. 9 (§3.3, Eq. 11): 0.95 |G_perf / (1 + (F F_FME / K_dyn) G_perf)| < |1/D(jw)|,
   D(s) = 1/(70 s + 1); FCR-N over 10 ... 300 s, FCR-D over 10 ... 70 s (300 s with mode shifting).
 - Both   Req. 10 (§3.4.1): the sine fit's residual / sine norm ratio < 1 at every period.

@@ -15,8 +15,8 @@ import numpy as np
 
 from ...model import governor as gv
 from ...model.governor import GovernorParams, Mechanics
-from ...model.linear import linear_stability
-from ...model.turbine import HydroTurbine
+from ...model.linear import stability
+from ...model.plant import DEFAULT_PLANT, Plant, turbine_of
 from ...paper.tables import TABLE3, TABLE4
 from .linear import (axis_crossings, encirclements, frequency_grid, performance_curve,
                      stability_curve, unit_response)
@@ -173,9 +173,9 @@ def frequency_requirements(f, w, pr: Product, basis: str, note: str, t_fme: floa
 
 
 def closed_loop_check(params, pr: Product, mech, turbine, dt, t_fme) -> dict:
-    """Unstable poles of the unit's own droop loop (``linear_stability``, discretised at dt) plus
+    """Unstable poles of the unit's own droop loop (``model.linear.stability``, at dt) plus
     those of the loop F G_stab with the grid (encirclements of -1 on 1e-5 ... 1e3 rad/s)."""
-    own = linear_stability(params, dt=dt, mech=mech)["spectral_radius_governor"]
+    own = stability(params, dt=dt, mech=mech)["spectral_radius_governor"]
     n = encirclements(params, pr, mech=mech, turbine=turbine, t_fme=t_fme)
     own_unstable = own >= 1.0
     poles = (1 if own_unstable else 0) + (max(n, 0) if not own_unstable else 0)
@@ -299,17 +299,26 @@ def capacity(reqs, pr: Product, bp, k_dyn_req9, rated_mw=None) -> dict:
 
 
 def assess(params: GovernorParams = GovernorParams(), prod="fcr-n", *,
-           mech: Mechanics = Mechanics(), turbine=HydroTurbine(), dt: float = 0.01,
-           simulate: bool = True, keep_series: bool = False, n_grid: int = 400,
-           t_fme: float = T_FME_S, mode_shifting: bool = False, ramp_reading: str = "rate",
-           req4_integrand: str = "signed", rated_mw: Optional[float] = None) -> FcrReport:
+           plant: Plant = DEFAULT_PLANT, ideal_turbine: bool = False, turbine=None,
+           dt: float = 0.01, simulate: bool = True, keep_series: bool = False,
+           n_grid: int = 400, t_fme: float = T_FME_S, mode_shifting: bool = False,
+           ramp_reading: str = "rate", req4_integrand: str = "signed",
+           rated_mw: Optional[float] = None) -> FcrReport:
     """Every requirement of the product for the settings: simulated tests and the linear F(jw).
+
+    ``plant``: the unit's actuator and turbine (``model.plant``; its rated power where
+    ``rated_mw`` is not given); ``ideal_turbine``: dP = dY (Tw 0); ``turbine``: another turbine
+    model (the ``model.turbine.HydroTurbine`` interface) instead of the plant's.
 
     Requirements on the basis "simulated" come from the non-linear time-domain tests (what a
     prequalification test would see); "linear" from the analytic F(jw) without backlash (dead
     zones by their describing function at the test amplitude). F_FME (``t_fme`` [s], 0: off) is
     applied once, to the frequency-domain checks (Req. 8, 9).
     """
+    mech = plant.actuator
+    turbine = turbine_of(plant, ideal_turbine) if turbine is None else turbine
+    if rated_mw is None and isinstance(plant, Plant) and plant.unit.rated_mw is not None:
+        rated_mw = float(plant.unit.rated_mw)
     gv.validate_settings(params, mech)
     if not t_fme >= 0:
         raise ValueError(f"T_FME {t_fme} must be >= 0 s (0 switches the measurement lag off)")
@@ -355,13 +364,13 @@ def paper_settings() -> list:
         [("T4 " + r.label, r.settings) for r in TABLE4[1:]]
 
 
-def paper_summary(prod="fcr-n", *, mech: Mechanics = Mechanics(), turbine=HydroTurbine(),
+def paper_summary(prod="fcr-n", *, plant: Plant = DEFAULT_PLANT, ideal_turbine: bool = False,
                   dt: float = 0.01, **options) -> list:
     """``assess`` of every ``paper_settings`` row (``options``: those of ``assess``): JSON-able
     dicts (label, settings, passed, requirements, capacity)."""
     rows = []
     for label, p in paper_settings():
-        rep = assess(p, prod, mech=mech, turbine=turbine, dt=dt, **options)
+        rep = assess(p, prod, plant=plant, ideal_turbine=ideal_turbine, dt=dt, **options)
         row = dict(label=label, settings={k: float(v) for k, v in p._asdict().items()},
                    passed=rep.passed, requirements=[r.as_dict() for r in rep.requirements],
                    capacity=rep.extra["capacity"], t_fme_s=rep.extra["t_fme_s"])

@@ -144,7 +144,7 @@ def encirclements(params: GovernorParams, prod="fcr-n", *, mech: Mechanics = Mec
 
     Counted as -2 x the unwrapped change of arg(1 + F G) from w = 1e-5 to 1e3 rad/s over 2 pi:
     at both ends 1 + F G is real and positive (F(0) G(0) > 0; F G -> 0 at high w).
-    The unit's own loop (F stable) is checked separately (``model.linear.linear_stability``).
+    The unit's own loop (F stable) is checked separately (``model.linear.stability``).
     """
     w = WIDE_GRID
     f = np.asarray(unit_response(params, w, mech=mech, turbine=turbine, prod=prod,

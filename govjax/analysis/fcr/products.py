@@ -12,7 +12,7 @@ from typing import Optional
 
 import jax.numpy as jnp
 
-from ...defaults import RAMP_READINGS, T_FME_S
+from ...defaults import RAMP_READINGS, T_FME_S  # noqa: F401 (the products' vocabulary)
 
 
 F0 = 50.0

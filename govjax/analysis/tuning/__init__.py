@@ -22,7 +22,7 @@ Constraints (all checked on every reported setting, and penalised during optimis
   derivative vanishes at the bounds, so a filter starting near 0 could not be switched on and
   optima on a bound, such as the widest floating dead zone, were reached only slowly.);
 - response time T_r of eq. (17) <= ``max_response_time`` (when given);
-- closed-loop stability of the linearised discretised model (``linear_stability``): the
+- closed-loop stability of the linearised discretised model (``model.linear.stability``): the
   spectral radius of the one-step Jacobian of the closed loop (governor + plant + grid) and of
   the governor's own droop loop, with the backlash and the dead zones at zero width, must be < 1;
   a setting that is not is rejected (and the report says so);
@@ -61,7 +61,7 @@ Modules, by concern: ``space`` (parameters, bounds, the parameterisation), ``con
 ``tuner`` (the best setting under one bound). The package exports the public names.
 """
 
-from ...model.linear import linear_stability, response_time, spectral_radii, step_matrices
+from ...model.linear import response_time, stability, step_matrices
 from .constraints import (MIN_DECAY_RATE, REQ1_SLACK, Constraints, check_constraints,
                                  constraint_values, minutes_outside_check, stability_constraint,
                                  static_activation_loss)
@@ -69,23 +69,24 @@ from .objective import Objective, parse_objective
 from .optimiser import (BIG, Linearised, OptResult, Spec, add_restoration,
                                constrained_descent, optimise, per_member, project_to_box,
                                projected_descent, scale_by_member)
-from .problem import (EXACT_BATCH, CostCounter, ExactRuns, Problem, ProxyRuns,
-                             surrogate_functions)
+from ...sim.cost import CostCounter
+from .problem import ExactRuns, Problem, ProxyRuns, surrogate_functions
 from .proxy import Proxy, proxy_windows
 from .space import (DEFAULT_BOUNDS, DEFAULT_PARAMS, LOG_SCALE, SNAP_FRACTION, START_INSIDE,
                            TUNABLE, UNITS, Space, parse_bounds, parse_params)
-from .tuner import InfeasibleError, describe, evaluate_on, split_holdout, tune
+from .tuner import (InfeasibleError, TuneJob, describe, evaluate_on, split_holdout, tune,
+                    tune_cost)
 
 __all__ = [
-    "linear_stability", "response_time", "spectral_radii", "step_matrices",
+    "response_time", "stability", "step_matrices",
     "MIN_DECAY_RATE", "REQ1_SLACK", "Constraints", "check_constraints", "constraint_values",
     "stability_constraint", "static_activation_loss", "minutes_outside_check",
     "Objective", "parse_objective",
     "BIG", "Linearised", "OptResult", "Spec", "add_restoration", "constrained_descent",
     "optimise", "per_member", "project_to_box", "projected_descent", "scale_by_member",
-    "EXACT_BATCH", "CostCounter", "ExactRuns", "Problem", "ProxyRuns", "surrogate_functions",
+    "CostCounter", "ExactRuns", "Problem", "ProxyRuns", "surrogate_functions",
     "Proxy", "proxy_windows",
     "DEFAULT_BOUNDS", "DEFAULT_PARAMS", "LOG_SCALE", "SNAP_FRACTION", "START_INSIDE", "TUNABLE",
     "UNITS", "Space", "parse_bounds", "parse_params",
-    "InfeasibleError", "describe", "evaluate_on", "split_holdout", "tune",
+    "InfeasibleError", "TuneJob", "describe", "evaluate_on", "split_holdout", "tune", "tune_cost",
 ]

@@ -12,11 +12,11 @@ from typing import Optional
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 
 from ...model.governor import GovernorParams, Mechanics
 from ...model.grid import GridParams
-from ...model.linear import linear_stability, response_time, spectral_radii
+from ...model.linear import dominant_eigenvalue, response_time, stability
+from ...model.plant import PlantConstants, turbine_of
 from .. import fcr as fcr_mod
 from ...model.governor import as_jnp
 
@@ -27,21 +27,11 @@ MIN_DECAY_RATE = 1e-3
 
 def stability_constraint(a_closed, da_closed, a_gov, da_gov, dt: float):
     """Stability constraint g (<= 0: the slowest mode decays at >= ``MIN_DECAY_RATE``) and dg/du
-    from the step matrices and their derivatives [n, n, P] (numpy, one member).
-
-    The dominant eigenvalue's derivative is (V^-1 dA V)_kk (V the eigenvectors), which avoids
-    differentiating an eigen-decomposition inside jit (slow to compile and to run on CPU)."""
-    best = None
-    for a, da in ((a_closed, da_closed), (a_gov, da_gov)):
-        lam, v = np.linalg.eig(a)
-        k = int(np.argmax(np.abs(lam)))
-        rho = float(np.abs(lam[k]))
-        if best is None or rho > best[0]:
-            vinv = np.linalg.inv(v)
-            dlam = np.einsum("i,ijp,j->p", vinv[k], da, v[:, k])
-            drho = np.real(np.conj(lam[k]) * dlam) / max(rho, 1e-300)
-            best = (rho, drho)
-    rho, drho = best
+    from the step matrices and their derivatives [n, n, P] (numpy, one member), by the
+    dominant eigenvalue of each loop (``model.linear.dominant_eigenvalue``)."""
+    rho, drho = max((dominant_eigenvalue(a, da)[1:] for a, da in ((a_closed, da_closed),
+                                                                  (a_gov, da_gov))),
+                    key=lambda r: r[0])
     rate = -math.log(max(rho, 1e-300)) / dt
     drate = -drho / (max(rho, 1e-300) * dt)
     return (MIN_DECAY_RATE - rate) / MIN_DECAY_RATE * 0.1, -drate / MIN_DECAY_RATE * 0.1
@@ -91,21 +81,16 @@ class Constraints:
 
 
 def constraint_values(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
-                      grid: GridParams = GridParams(), smooth: bool = True,
-                      stability: bool = True) -> dict:
+                      grid: GridParams = GridParams(), smooth: bool = True) -> dict:
     """Constraint functions g (jnp), each <= 0 when satisfied, in comparable (relative) units.
-
-    ``stability=False`` leaves the stability constraint out (the optimiser computes it and its
-    gradient outside jit, ``stability_constraint``)."""
+    The stability constraint is not among them: the optimiser computes it and its gradient
+    outside jit (``stability_constraint``)."""
     out = {}
-    if stability:
-        rc, rg = spectral_radii(p, cons.stability_dt, mech, grid)
-        rate = -jnp.log(jnp.maximum(rc, rg)) / cons.stability_dt
-        out["stability"] = (MIN_DECAY_RATE - rate) / MIN_DECAY_RATE * 0.1
     if cons.max_response_time is not None:
         out["response_time"] = response_time(p.kp, p.ki, p.bp) / cons.max_response_time - 1.0
     if cons.fcr is not None:
-        m = fcr_mod.fcr_margins(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme,
+        m = fcr_mod.fcr_margins(p, cons.fcr, mech=mech, turbine=_turbine(mech, grid),
+                                t_fme=cons.fcr_t_fme,
                                 temperature=cons.fcr_temperature if smooth else None)
         out["fcr_stability"] = cons.fcr_margin - m.stability
         if m.performance is not None:
@@ -161,24 +146,31 @@ def req1_shortfall(p: GovernorParams):
     return 1.0 - jnp.minimum(up, down) + static_activation_loss(p)
 
 
-def _fcr_margins(p, prod, mech, t_fme):
-    return fcr_mod.fcr_margins(p, prod, mech=mech, t_fme=t_fme)
+def _fcr_margins(p, prod, mech, turbine, t_fme):
+    return fcr_mod.fcr_margins(p, prod, mech=mech, turbine=turbine, t_fme=t_fme)
 
 
-_fcr_margins_jit = jax.jit(_fcr_margins, static_argnames=("prod", "mech", "t_fme"))
+_fcr_margins_jit = jax.jit(_fcr_margins, static_argnames=("prod", "mech", "turbine", "t_fme"))
+
+
+def _turbine(mech: Mechanics, grid: GridParams):
+    """The unit's turbine of the FCR checks: the plant's water time constant."""
+    return turbine_of(PlantConstants(actuator=mech, grid=grid))
 
 
 def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Mechanics(),
                       grid: GridParams = GridParams(), simulated_fcr: Optional[bool] = None) -> dict:
     """Every constraint of one setting, as reported (plain values; no smoothing, no margins)."""
-    st = linear_stability(p, cons.stability_dt, mech, grid)
+    st = stability(p, cons.stability_dt, mech, grid)
     tr = float(response_time(p.kp, p.ki, p.bp))
     res = dict(stability=st, response_time_s=tr,
                response_time_ok=cons.max_response_time is None or tr <= cons.max_response_time)
     ok = st["stable"] and res["response_time_ok"]
     if cons.fcr is not None:
-        m = _fcr_margins_jit(as_jnp(p), prod=cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
-        n_enc = fcr_mod.encirclements(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
+        tb = _turbine(mech, grid)
+        m = _fcr_margins_jit(as_jnp(p), prod=cons.fcr, mech=mech, turbine=tb,
+                             t_fme=cons.fcr_t_fme)
+        n_enc = fcr_mod.encirclements(p, cons.fcr, mech=mech, turbine=tb, t_fme=cons.fcr_t_fme)
         lin = dict(stability_margin=float(m.stability),
                    performance_margin=None if m.performance is None else float(m.performance),
                    encirclements=n_enc, t_fme_s=cons.fcr_t_fme)
@@ -190,7 +182,8 @@ def check_constraints(p: GovernorParams, cons: Constraints, mech: Mechanics = Me
         fc = dict(product=cons.fcr, linear=lin, linear_passed=bool(lin_ok))
         sim = cons.confirm_fcr if simulated_fcr is None else simulated_fcr
         if sim and st["stable"]:
-            rep = fcr_mod.assess(p, cons.fcr, mech=mech, t_fme=cons.fcr_t_fme)
+            rep = fcr_mod.assess(p, cons.fcr, plant=PlantConstants(actuator=mech, grid=grid),
+                                 t_fme=cons.fcr_t_fme)
             fc["simulated_passed"] = bool(rep.passed)
             fc["failed"] = [f"{r.id} {r.name} ({r.basis})" for r in rep.requirements
                             if not r.passed]

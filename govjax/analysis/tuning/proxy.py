@@ -1,9 +1,9 @@
-"""The proxy the optimiser simulates, and the exact batch the results are judged by.
+"""The proxy the optimiser simulates.
 
-The proxy: the smooth-mode simulation at a coarser step on windows of the record spread evenly
-over it, all windows and all settings of a batch in one vmapped scan, with forward-mode
-Jacobians (``proxy_batch``). The exact batch: the exact simulator on the whole record, several
-settings at once (``exact_batch``). docs/model.md.
+The smooth-mode simulation at a coarser step on windows of the record spread evenly over it,
+all windows and all settings of a batch in one vmapped scan, with forward-mode Jacobians
+(``proxy_batch``). The results are judged by the exact simulator through the study's batch
+path (``Study.simulate_batch``). docs/model.md.
 """
 
 from __future__ import annotations
@@ -17,8 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...defaults import PROXY_DAYS, PROXY_DT_S, PROXY_WINDOW_S
-from ...model.governor import GovernorParams, Mechanics
-from ...model.grid import GridParams
+from ...model.plant import PlantConstants
 from ...sim.drivers import simulate_traced
 
 @dataclass(frozen=True)
@@ -69,27 +68,21 @@ def _combine(r, cfg):
     return jnp.stack([jnp.sum(r.distance_pu), std, jnp.sum(r.movements), dmg])
 
 
-def _plant(plant) -> tuple:
-    """(mech, grid, reference) of a (mech, grid) or (mech, grid, reference) tuple; the
-    reference governor's settings (those in service) default to Table 1."""
-    return tuple(plant) if len(plant) == 3 else (*plant, GovernorParams())
-
-
-def _proxy_one(theta, base, windows, temperature, cfg, names, chunk, plant):
+def _proxy_one(theta, base, windows, temperature, plant, cfg, names, chunk):
     p = base._replace(**{k: theta[i] for i, k in enumerate(names)})
-    mech, grid, reference = _plant(plant)
     r = jax.vmap(lambda d: simulate_traced(p, d, cfg, temperature, chunk_intervals=chunk,
-                                           mech=mech, grid=grid, reference=reference))(windows)
+                                           plant=plant))(windows)
     return _combine(r, cfg)
 
 
-@partial(jax.jit, static_argnames=("cfg", "names", "chunk", "with_jac", "plant"))
-def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_jac,
-                plant=(Mechanics(), GridParams())):
-    """``plant``: (actuator, grid[, reference settings]), static here (the tuner keeps one
-    plant)."""
-    f = partial(_proxy_one, base=base, windows=windows, temperature=temperature, cfg=cfg,
-                names=names, chunk=chunk, plant=plant)
+@partial(jax.jit, static_argnames=("cfg", "names", "chunk", "with_jac"))
+def proxy_batch(thetas, base, windows, temperature, plant: PlantConstants, *, cfg, names, chunk,
+                with_jac):
+    """The proxy's values [B, 4] (and Jacobians [B, 4, P] by forward mode) of the tuned
+    entries ``thetas`` [B, P] over the ``windows`` [W, n]; ``plant``: the plant's constants,
+    traced (a new plant does not recompile)."""
+    f = partial(_proxy_one, base=base, windows=windows, temperature=temperature, plant=plant,
+                cfg=cfg, names=names, chunk=chunk)
     if not with_jac:
         return jax.vmap(f)(thetas), None
 
@@ -99,12 +92,3 @@ def proxy_batch(thetas, base, windows, temperature, *, cfg, names, chunk, with_j
         return v, jt.T
 
     return jax.vmap(vj)(thetas)
-
-
-@partial(jax.jit, static_argnames=("cfg", "chunk", "plant"))
-def exact_batch(p: GovernorParams, df, *, cfg, chunk, plant=(Mechanics(), GridParams())):
-    mech, grid, reference = _plant(plant)
-    r = jax.vmap(lambda q: simulate_traced(q, df, cfg, 0.0, chunk_intervals=chunk, mech=mech,
-                                           grid=grid, reference=reference))(p)
-    return jnp.stack([r.distance_pu, r.freq_std_hz, r.movements, r.freq_mean_offset_hz,
-                      r.raw_distance_pu, r.freq_minutes_outside_band], axis=-1)

@@ -13,16 +13,12 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ...model import governor as gv
-from ...model.governor import GovernorParams, Mechanics
-from ...model.grid import GridParams
-from ...model.numerics import Numerics
-from .constraints import Constraints, check_constraints, minutes_outside_check
-from .objective import Objective
+from ...defaults import TUNE_ITERATIONS
+from ...model.governor import GovernorParams
+from .constraints import check_constraints, minutes_outside_check
 from .optimiser import OptResult, Spec, optimise
 from .problem import Problem
-from .proxy import Proxy
-from .space import DEFAULT_PARAMS, Space
-from ...defaults import TUNE_ITERATIONS
+from .space import Space
 
 SETTINGS = ("kp", "ki", "tf", "dead_zone", "floating_dead_zone", "bp")
 """The reported entries of a setting."""
@@ -158,45 +154,83 @@ def _tuned_result(problem: Problem, ex: dict, described: dict, minimise_wear: bo
                 time_s=time.time() - t_begin)
 
 
-def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional[dict] = None,
-         start: GovernorParams = GovernorParams(), max_freq_std=None, max_distance=None,
-         max_response_time: Optional[float] = None, fcr: Optional[str] = None,
-         numerics: Numerics = Numerics(), proxy: Proxy = Proxy(), iterations: int = TUNE_ITERATIONS,
-         rounds: int = 3, amount_weight: float = 0.0, holdout=None, mech: Mechanics = Mechanics(),
-         grid: GridParams = GridParams(), progress: bool = False,
-         problem: Optional[Problem] = None, multistart: bool = True,
-         reference: GovernorParams = GovernorParams(), objective: Objective = Objective(),
-         max_minutes_outside: Optional[float] = None) -> dict:
-    """The best setting under one constraint, re-evaluated exactly.
+def later_iterations(iterations: int) -> int:
+    """Iterations of a round after the first (one that corrects the proxy's bias): half the
+    first's, at least 10, never more than the first's."""
+    return max(1, min(iterations, max(10, iterations // 2)))
 
-    Exactly one of ``max_freq_std`` [Hz] (minimise the GV distance subject to the closed-loop
-    frequency std at most this) or ``max_distance`` [pu] (minimise the std subject to the distance
-    at most this) must be given; either may be ``"default"``: the default settings' own figure on
-    the same data. ``holdout``: an array of df [pu] on which the tuned and the default settings are
-    also evaluated exactly (never used for tuning). ``mech``, ``grid``, ``reference``: the
-    plant's constants and its settings in service (the grid inverse's reference governor).
-    ``objective``: the wear minimised (distance, amount or a damage sum; ``objective.py``);
-    ``max_minutes_outside``: a bound on the closed loop's minutes outside 49.9-50.1 Hz [min],
-    checked on the exact results. ``multistart``: optimise from the middle of
-    the box as well as from ``start`` (in one batch) and keep the better exact result.
+
+class TuneJob:
+    """What ``tune`` will run, for ``Study.cost`` / ``tune_cost`` before it runs: the proxy's
+    reference; per round, ``iterations`` (later: ``later_iterations``) proxy gradients of every
+    member and their final values, and the members' exact runs; the default's exact run; a
+    hold-out. Charged to the same counter the run charges. Whether a second round is needed
+    (the first missed its bound by the proxy's bias) is not known before: it is counted as
+    ``SECOND_ROUND`` of one; a third round and the fallback search are not foreseen."""
+
+    SECOND_ROUND = 0.5
+    """The share of a second round in the estimate (about every other run needs one)."""
+
+    def __init__(self, problem: Problem, iterations: int, members: int,
+                 holdout_steps: int = 0):
+        self.problem, self.iterations, self.members = problem, iterations, members
+        self.holdout_steps = holdout_steps
+
+    def charge(self, study, counter) -> None:
+        pr = self.problem
+        b, n_tan, steps = self.members, pr.space.size, pr.proxy_runs.steps
+        w = self.SECOND_ROUND
+        counter.proxy(b, n_tan, steps)                                   # the reference
+        counter.proxy(b * (self.iterations + 1), n_tan, steps)           # round 1
+        counter.proxy(round(w * b * (later_iterations(self.iterations) + 1)), n_tan, steps)
+        counter.exact(round(b * (1 + w)) + 1)                  # the members, the default
+        if self.holdout_steps:
+            counter.exact(2, self.holdout_steps)
+
+
+def tune_cost(problem: Problem, *, iterations: int = TUNE_ITERATIONS, multistart: bool = True,
+              start: Optional[GovernorParams] = None, holdout=None) -> dict:
+    """The estimated cost of ``tune`` (``TuneJob``), in full simulations of the problem's
+    study, with the counter's counts; made before running, by the counter the run charges."""
+    start = problem.study.plant.settings if start is None else start
+    members = len(_starts(problem.space, start, multistart))
+    job = TuneJob(problem, iterations, members, 0 if holdout is None else holdout.n_steps)
+    return problem.study.cost(job)
+
+
+def tune(problem: Problem, *, max_freq_std=None, max_distance=None,
+         start: Optional[GovernorParams] = None, iterations: int = TUNE_ITERATIONS,
+         rounds: int = 3, holdout=None, multistart: bool = True) -> dict:
+    """The best setting of ``problem`` (a ``Problem``: its study, space, constraints, proxy
+    and objective) under one bound, re-evaluated exactly on the study's whole record.
+
+    Exactly one of ``max_freq_std`` [Hz] (minimise the wear subject to the closed-loop
+    frequency std at most this) or ``max_distance`` [pu] (minimise the std subject to the
+    distance at most this) must be given; either may be ``"default"``: the default settings'
+    own figure on the same data. ``start``: where the search starts (default the plant's
+    settings in service, which also fill the untuned entries). ``holdout``: a Study on which
+    the tuned and the default settings are also evaluated exactly (never used for tuning).
+    ``multistart``: optimise from the middle of the box as well as from ``start`` (in one
+    batch) and keep the better exact result. ``iterations``: the first round's; ``rounds``:
+    at most this many rounds, each moving the proxy's target by its measured bias.
 
     Returns a dict with ``settings`` (kp, ki, tf, dead_zone, floating_dead_zone, bp) and the exact
     ``distance_pu``, ``movements``, ``freq_std_hz`` of the tuned setting, the same for the
-    defaults, the constraints' state, the cost and the numerics.
+    defaults, the constraints' state, and the ``cost``: ``full_simulation_equivalents`` counted
+    beside ``estimated_full_simulation_equivalents`` (``tune_cost``, made before running).
     """
+    if not isinstance(problem, Problem):
+        raise TypeError(f"tune takes a tuning Problem (Problem(study, ...)), got "
+                        f"{type(problem).__name__}")
     if (max_freq_std is None) == (max_distance is None):
         raise ValueError("give exactly one of max_freq_std (--max-freq-std HZ) or max_distance "
                          "(--max-distance PU)")
     t_begin = time.time()
-    if problem is None:
-        space = Space.make(params, bounds, base=start)
-        problem = Problem(df, interval_s=interval_s, numerics=numerics, space=space,
-                          constraints=Constraints(max_response_time=max_response_time, fcr=fcr,
-                                                  max_minutes_outside=max_minutes_outside),
-                          proxy=proxy, mech=mech, grid=grid, amount_weight=amount_weight,
-                          progress=progress, reference=reference, objective=objective)
+    start = problem.study.plant.settings if start is None else start
     problem.space.check_start(start)
-    gv.validate_settings(start, mech)
+    gv.validate_settings(start, problem.mech)
+    estimate = tune_cost(problem, iterations=iterations, multistart=multistart, start=start,
+                         holdout=holdout)
     eps_s, eps_w = _bound_rel(problem, max_freq_std, max_distance)
     minimise_wear = max_freq_std is not None
     u = _starts(problem.space, start, multistart)
@@ -227,27 +261,28 @@ def tune(df, *, interval_s: float = 1.0, params=DEFAULT_PARAMS, bounds: Optional
     out = _tuned_result(problem, ex, described, minimise_wear, eps_s, eps_w, rounds_log, t_begin)
     if holdout is not None:
         out["holdout"] = evaluate_on(holdout, [GovernorParams(**out["settings"]), GovernorParams()],
-                                     ["tuned", "default"], interval_s=problem.interval_s,
-                                     numerics=problem.numerics, mech=problem.mech,
-                                     grid=problem.grid, reference=problem.reference_settings)
+                                     ["tuned", "default"], problem.cost)
+    out["cost"] = dict(problem.counts, estimated_full_simulation_equivalents=estimate[
+        "full_simulation_equivalents"])
     return out
 
 
-def evaluate_on(df, settings: Sequence[GovernorParams], labels: Sequence[str], *,
-                interval_s: float = 1.0, numerics: Numerics = Numerics(),
-                mech: Mechanics = Mechanics(), grid: GridParams = GridParams(),
-                reference: GovernorParams = GovernorParams()) -> dict:
-    """Exact figures of several settings on another record (e.g. days held out from tuning)."""
-    pr = Problem(df, interval_s=interval_s, numerics=numerics, mech=mech, grid=grid,
-                 proxy=Proxy(days=0.25), reference=reference)
-    ex = pr.exact(settings)
-    out = {lab: e for lab, e in zip(labels, ex)}
+def evaluate_on(study, settings: Sequence[GovernorParams], labels: Sequence[str],
+                counter=None) -> dict:
+    """Exact figures of several settings on another study (e.g. days held out from tuning),
+    through its batch path; ``counter`` (a ``CostCounter``) is charged their cost."""
+    r = study.simulate_batch(list(settings))
+    if counter is not None:
+        counter.exact(len(settings), study.n_steps)
+    keys = ("distance_pu", "movements", "freq_std_hz", "freq_mean_offset_hz",
+            "raw_distance_pu", "freq_minutes_outside_band")
+    out = {lab: {k: float(getattr(r, k)[i]) for k in keys} for i, lab in enumerate(labels)}
     if "default" in out:
         d = out["default"]
         for lab, e in out.items():
             e["distance_pct"] = 100 * e["distance_pu"] / d["distance_pu"]
             e["freq_std_pct"] = 100 * e["freq_std_hz"] / d["freq_std_hz"]
-    out["duration_s"] = (len(df) - 1) * interval_s
+    out["duration_s"] = study.duration_s
     return out
 
 
@@ -294,7 +329,7 @@ def _rounds(problem: Problem, u, target: Spec, rounds, iterations: int, eps_s, e
     for rnd in rounds:
         first = rnd == rounds[0]
         res = optimise(problem, u, target, iterations=iterations if first else
-                       max(10, iterations // 2), lr=0.1 if first else 0.03,
+                       later_iterations(iterations), lr=0.1 if first else 0.03,
                        desc=f"tune round {rnd + 1}")
         best, target = _judge_round(problem, res, target, rnd, eps_s, eps_w, minimise_wear, best,
                                     rounds_log)
@@ -340,15 +375,18 @@ def _raise_infeasible(problem: Problem, start, minimise_wear, eps_s, eps_w, roun
     raise err
 
 
-def split_holdout(rec, days: Optional[float]):
-    """(tuning record, held-out record or None): the last ``days`` days held out."""
+def split_holdout(study, days: Optional[float]):
+    """(tuning study, held-out study or None): the last ``days`` days held out, both read as
+    the whole record is."""
     if days is None:
-        return rec, None
+        return study, None
+    rec = study.record
     if not days > 0:
         raise ValueError(f"--holdout-days {days} must be > 0")
     hold = days * 86400.0
-    if hold >= rec.duration_s - 3 * rec.interval_s:
+    span = sum(s.span_s for s in rec.segments)
+    if hold >= span - 3 * rec.interval_s:
         raise ValueError(f"--holdout-days {days} leaves no data to tune on (the record is "
-                         f"{rec.duration_s / 86400:.3g} days)")
-    cut = rec.duration_s - hold
-    return rec.slice(None, cut), rec.slice(cut, None)
+                         f"{span / 86400:.3g} days)")
+    cut = span - hold
+    return study.slice(None, cut), study.slice(cut, None)
