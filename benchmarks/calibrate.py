@@ -45,7 +45,7 @@ def write_case(folder: Path, hours: float):
     from govjax.sim.drivers import simulate_gvo
 
     df = frequency(int(hours * 3600))
-    y = 0.62 + np.asarray(simulate_gvo(df, GovernorParams(), mech=Mechanics(**HIDDEN)))
+    y = 0.62 + np.asarray(simulate_gvo(df, GovernorParams(), mech=Mechanics(**HIDDEN)))  # linear
     y = y + 2e-5 * np.random.default_rng(1).standard_normal(y.size)
     y = np.round(y / 1e-4) * 1e-4
     t0 = pd.Timestamp("2024-03-01 08:00", tz="UTC")

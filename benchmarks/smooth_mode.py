@@ -41,11 +41,10 @@ def child(case: str, days: float, repeats: int) -> dict:
     sys.path.insert(0, ROOT)
     import govjax
     from govjax import GovernorParams, data
-    from govjax.sim.sensitivity import gradients
 
     rec = data.synthetic_nordic(days=days)
-    df, scan_interp, _ = data.input_for_scan(rec, "linear")
-    nu = govjax.Numerics(input_interp=scan_interp)
+    study = govjax.Study(rec, numerics=govjax.Numerics(input_interp="linear"))
+    df, nu = study.inputs[0], study.numerics
     p = GovernorParams(kp=2.0, ki=10 / 12, tf=1.0, dead_zone=0.0001, floating_dead_zone=0.0002)
 
     if case.startswith(("forward", "reverse")):
@@ -54,13 +53,13 @@ def child(case: str, days: float, repeats: int) -> dict:
         weights = {"distance_pu": 1.0, "freq_std_hz": 1000.0} if case.endswith("scalar") else None
 
         def run():
-            return gradients(df, p, numerics=nu, temperature=1e-6, method=method,
-                             weights=weights)["values"]
+            return study.gradients(p, temperature=1e-6, method=method,
+                                   weights=weights)["values"]
     else:
         mode = "exact" if case == "exact" else case
 
         def run():
-            r = govjax.simulate(df, p, numerics=nu, mode=mode, temperature=1e-6)
+            r = study.simulate(p, mode=mode, temperature=1e-6)
             return dict(distance_pu=r.distance_pu, freq_std_hz=r.freq_std_hz, movements=r.movements)
 
     t0 = time.perf_counter()

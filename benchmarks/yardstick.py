@@ -59,6 +59,19 @@ def _gov_step(e, st, buf, kp, ki, bp, a_f, edz, efdz, a_y, ramp, dt, by, n_d, fr
     return y
 
 
+@njit(inline="always")
+def _at_rest(e0, st, buf, ki, bp, edz, efdz, by):
+    """The governor held at the constant error e0 (docs/model.md section 5), in place."""
+    e1 = max(e0 - edz, 0.0) - max(-e0 - edz, 0.0)
+    h = 0.5 * efdz
+    f = max(e1 - h, 0.0) - max(-e1 - h, 0.0)
+    y = f / bp
+    x = y + (0.5 * by if y > 0 else (-0.5 * by if y < 0 else 0.0))
+    st[0], st[1], st[2], st[3], st[4], st[5] = f, f, x / ki, x, y, 0.0
+    buf[:] = y
+    return y
+
+
 @njit
 def _kernel(df, n_sub, m_out, linear, threshold, stop_tol, kp, ki, bp, a_f, edz, efdz,
             a_y, ramp, dt, by, n_d, frac, a_q, b_q, k_pl, a_g, d_grid, a_p, do_open,
@@ -71,8 +84,12 @@ def _kernel(df, n_sub, m_out, linear, threshold, stop_tol, kp, ki, bp, a_f, edz,
     g_cl = np.zeros(6)
     b_cl = np.zeros(L)
     a_f_ref = 0.0
+    # every governor at rest at the first sample, each plant at rest at its opening
+    y_open0 = _at_rest(-df[0], g_open, b_open, ki, bp, edz, efdz, by)
+    y_ref0 = _at_rest(-df[0], g_ref, b_ref, 5.0 / 12.0, 0.04, 0.0, 0.0, by)
+    y_cl0 = _at_rest(-df[0], g_cl, b_cl, ki, bp, edz, efdz, by)
     # movement counter
-    y_prev = 0.0
+    y_prev = y_open0
     direction = 0.0
     current = 0.0
     count = 0.0
@@ -81,8 +98,8 @@ def _kernel(df, n_sub, m_out, linear, threshold, stop_tol, kp, ki, bp, a_f, edz,
     # moments
     fs1 = fs2 = ms1 = ms2 = 0.0
     # plant lag states r: the lag's response to the past GVO (the first-order hold below)
-    r_ref = 0.0
-    r = 0.0
+    r_ref = (1.0 - b_q) * y_ref0
+    r = (1.0 - b_q) * y_cl0
     f_cl = df[0]
     w_f = d_grid * df[0]
     c_inv = d_grid / (1.0 - a_g)

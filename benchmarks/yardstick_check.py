@@ -15,8 +15,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import yardstick  # noqa: E402
 from govjax import GovernorParams, GridParams  # noqa: E402
-from govjax.sim.drivers import simulate  # noqa: E402
-from helpers import random_frequency  # noqa: E402
+from helpers import random_frequency, simulate  # noqa: E402
 
 CASES = (({}, {}), (dict(kp=3.0, ki=0.8, floating_dead_zone=2e-4, tf=1.0),
                     dict(tw=2.0, m=8.0, d=0.8)))

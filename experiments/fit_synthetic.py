@@ -4,7 +4,7 @@
 
 The week (Statnett, 1 s stamps, values published about every 10 s and held) is loaded with
 govjax.data.load_frequency (its six short gaps interpolated) and change-point interpolated
-(govjax.data.input_for_scan(..., "change-point")) before the fit: the raw staircase would put
+(the change-point reading, ``govjax.data.decide(rec, "change-point")``) before the fit: the raw staircase would put
 its 10 s steps into the spectrum. Only the fitted coefficients are written, never the data.
 """
 
@@ -35,7 +35,8 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     rec = data.load_frequency(path)
     t_load = time.perf_counter() - t0
-    df_cp, _, used = data.input_for_scan(rec, "change-point")
+    reading = data.decide(rec, "change-point")
+    df_cp, used = reading.input_of(rec), reading.why
     hz_cp = data.F0 + data.F0 * df_cp
     src = (f"{path.name} (Statnett via glavind/GridFrequency, 2015-01-01..07 UTC, 1 s stamps, "
            "change-point interpolated)")

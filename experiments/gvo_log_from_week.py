@@ -6,10 +6,10 @@ frequency drove it (paper Figure 4: the open-loop governor).
 
 How the log is made (the numbers the README quotes):
 - the frequency: the shared week (``govjax.data.shared_data_path()``), read by the command
-  line's reader (``read_frequency``) over [start - 30 min, start + hours) (the first 30 min
-  bring the governor from rest to the state a running unit has; the log starts after them),
-  change-point interpolated as
-  ``calibrate`` does by default for these ~10 s staircase data (``input_for_scan(..., "auto")``);
+  line's reader (``read_frequency``) over [start - 30 min, start + hours) (the governor starts
+  at rest at the first sample; the log starts 30 min later, in the state a running unit has),
+  read between change points as ``calibrate`` reads these ~10 s staircase data (the auto
+  reading of a ``Study``);
 - the unit: settings in service Kp 2, Ki 10/12, bp 0.04 (``IN_SERVICE``), hidden actuator
   constants Ty 0.45 s, By 0.0007 pu, Td 0.13 s (``HIDDEN``); exact mode, dt 0.01 s, GVO at
   0.2 s (``simulate_gvo``);
@@ -25,11 +25,11 @@ import argparse
 import numpy as np
 import pandas as pd
 
-from govjax.data import input_for_scan, shared_data_path
+from govjax.data import shared_data_path
 from govjax.data.readers import read_frequency
 from govjax.model.governor import GovernorParams, Mechanics
-from govjax.model.numerics import Numerics
 from govjax.sim.drivers import simulate_gvo
+from govjax.sim.study import Study
 
 IN_SERVICE = GovernorParams(kp=2.0, ki=10 / 12, bp=0.04)
 HIDDEN = Mechanics(ty=0.45, by=0.0007, td=0.13)
@@ -45,10 +45,10 @@ def main(argv=None) -> int:
     warm = 1800.0
     rec = read_frequency(shared_data_path(), start=t0 - pd.Timedelta(seconds=warm),
                          end=t0 + pd.Timedelta(hours=args.hours))
-    df, scan_interp, used = input_for_scan(rec, "auto")
-    nu = Numerics(input_interp=scan_interp)
-    y = np.asarray(simulate_gvo(df, IN_SERVICE, interval_s=rec.interval_s, numerics=nu,
-                                mech=HIDDEN))
+    study = Study(rec)
+    nu, used = study.numerics, study.reading.used
+    y = np.asarray(simulate_gvo(study.inputs[0], IN_SERVICE, interval_s=rec.interval_s,
+                                numerics=nu, mech=HIDDEN))
     t = np.arange(y.size) * nu.output_step - warm
     y, t = y[t >= 0], t[t >= 0]
     y = 0.58 + y + np.where(t >= 3600.0, 0.03, 0.0)

@@ -48,15 +48,14 @@ def main(argv=None):
              "Numerics: dt 0.01 s, GVO counted at 0.2 s, threshold 1e-4 pu, frequency statistics "
              "at the 1 s samples.\n"]
     for interp in args.interp:
-        df, scan_interp, used = data.input_for_scan(rec, interp)
-        nu = replace(reproduce.REPRODUCE_NUMERICS, input_interp=scan_interp)
+        study = govjax.Study(rec, numerics=replace(reproduce.REPRODUCE_NUMERICS,
+                                                   input_interp=interp))
         for table in (3, 4):
             t0 = time.perf_counter()
-            res = reproduce.reproduce_table(table, df, interval_s=rec.interval_s, numerics=nu,
-                                            progress=True)
+            res = reproduce.reproduce_table(table, study, progress=True)
             elapsed = time.perf_counter() - t0
-            res["data"] = dict(source=rec.source, input_interp_used=used, report=rec.report)
-            res["numerics"]["input_interp"] = interp
+            res["data"] = dict(source=rec.source, input_interp_used=study.reading.why,
+                               report=rec.report)
             res["elapsed_s"] = elapsed
             stem = os.path.join(args.out, f"table{table}_{interp}")
             title = f"Table {table}, input {interp}"

@@ -24,10 +24,9 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import spearmanr
 
-from govjax import GovernorParams, Numerics
+from govjax import GovernorParams, Study
 from govjax.analysis.tuning.space import DEFAULT_BOUNDS
-from govjax.data import input_for_scan, read_frequency, shared_data_path
-from govjax.sim.drivers import simulate
+from govjax.data import read_frequency, shared_data_path
 
 EXPONENTS = (1.0, 3.0, 5.0)
 
@@ -53,18 +52,17 @@ def main(argv=None):
     rec = read_frequency(shared_data_path())
     t0 = rec.slice(a.start).start
     rec = rec.slice(a.start, str(t0 + np.timedelta64(int(a.hours * 3600), "s")))
-    df, interp, why = input_for_scan(rec)
-    exact_nu = Numerics(input_interp=interp)
-    proxy_nu = Numerics(dt=0.05, input_interp=interp)
+    exact = Study(rec)
+    proxy, why = exact.with_numerics(dt=0.05), exact.reading.why
     rows, t_start = [], time.time()
     for p in random_settings(a.settings):
-        w = simulate(df, p, numerics=exact_nu, closed_loop=False, wear=True).wear["gvo"]
+        w = exact.simulate(p, closed_loop=False, wear=True).wear["gvo"]
         row = dict(settings=p._asdict(), exact={k: w["damage_sum"][f"{m:g}"]
                                                for k, m in zip("135", EXPONENTS)},
                    cycles=w["cycles"], proxy={})
         for m in EXPONENTS:
-            r = simulate(df, p, numerics=proxy_nu, closed_loop=False, mode="smooth",
-                         temperature=1e-6, damage_exponent=m)
+            r = proxy.simulate(p, closed_loop=False, mode="smooth", temperature=1e-6,
+                               damage_exponent=m)
             row["proxy"][f"{m:g}"] = r.damage_proxy
         rows.append(row)
     rho = {f"{m:g}": float(spearmanr([r["exact"][f"{m:g}"] for r in rows],

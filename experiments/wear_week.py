@@ -18,18 +18,17 @@ import json
 import time
 from pathlib import Path
 
-from govjax import GovernorParams, Numerics
-from govjax.data import input_for_scan, read_frequency, shared_data_path
+from govjax import GovernorParams, Numerics, Study
+from govjax.data import read_frequency, shared_data_path
 from govjax.paper.tables import TABLE3, TABLE4
 from govjax.report.wear_figures import MEASURES, wear_across_settings
-from govjax.sim.drivers import simulate
 from govjax.sim.wear import WearSpec
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-def figures(df, p, numerics, spec) -> dict:
-    r = simulate(df, p, numerics=numerics, closed_loop=False, wear=spec)
+def figures(study, p, spec) -> dict:
+    r = study.simulate(p, closed_loop=False, wear=spec)
     g = r.wear["gvo"]
     return dict(distance=r.distance_pu, amount=r.movements, cycles=g["cycles"],
                 D1=g["damage_sum"]["1"], D3=g["damage_sum"]["3"], D5=g["damage_sum"]["5"],
@@ -49,17 +48,17 @@ def main(argv=None):
     a = ap.parse_args(argv)
     t0 = time.time()
     rec = read_frequency(shared_data_path()).slice(a.start, a.end)
-    df, interp, why = input_for_scan(rec)
-    nu = Numerics(input_interp=interp, threshold=1e-4)
+    study = Study(rec, numerics=Numerics(threshold=1e-4))
+    nu, why = study.numerics, study.reading.why
     spec = WearSpec(threshold=1e-4)
-    ref = figures(df, GovernorParams(), nu, spec)
+    ref = figures(study, GovernorParams(), spec)
     groups = {}
     for name, table in (("Table 3 (PI gains)", TABLE3), ("Table 4 (filters)", TABLE4)):
-        groups[name] = [(r.label, figures(df, r.settings, nu, spec)) for r in table]
+        groups[name] = [(r.label, figures(study, r.settings, spec)) for r in table]
     front = []
     if a.front and Path(a.front).exists():
         for pt in json.loads(Path(a.front).read_text())["points"]:
-            f = figures(df, GovernorParams(**pt["settings"]), nu, spec)
+            f = figures(study, GovernorParams(**pt["settings"]), spec)
             front.append(dict(settings=pt["settings"], **f))
     period = f"{rec.start:%Y-%m-%d %H:%M} to {rec.end:%Y-%m-%d %H:%M} UTC"
     out = dict(period=period, input_interp=why,

@@ -27,6 +27,10 @@ FORWARDING = {
     "Study.with_numerics": lambda st: st.with_numerics(bogus=1.0),
     "Study.gradients": lambda st: st.gradients(bogus=1.0),
     "with_overrides": lambda st: govjax.model.plant.with_overrides(st.plant, bogus=1.0),
+    "read_gvo": lambda st: __import__("govjax.data.gvo", fromlist=["read_gvo"]).read_gvo(
+        "no-such-file.csv", bogus=1.0),
+    "paper_summary": lambda st: __import__(
+        "govjax.analysis.fcr.assessment", fromlist=["paper_summary"]).paper_summary(bogus=1.0),
 }
 
 

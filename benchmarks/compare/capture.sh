@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # capture.sh OUTDIR: the JSON of simulate, reproduce, fcr, data inspect, a short tune and pareto, and
 # trace on the shared week, for comparing two commits (benchmarks/compare/compare.py A B).
-# Run from a checkout; G="env PYTHONPATH=/path/to/checkout python -m govjax.cli" picks the tree.
+# Run from a checkout; G="python benchmarks/compare/run_tree.py /path/to/checkout" picks the tree
+# (PYTHONPATH alone does not: an editable install's finder comes first).
 set -u
 OUT=$1; mkdir -p $OUT
 G="${G:-.venv/bin/govjax}"

@@ -18,10 +18,11 @@ from govjax import GovernorParams, Numerics
 from govjax.data import synthetic_nordic
 
 df = synthetic_nordic(days=0.5, seed=3).df
-govjax.simulate(df[:7201], GovernorParams(), numerics=Numerics())  # compile
+nu = Numerics(input_interp="linear")
+govjax.simulate(df[:7201], GovernorParams(), numerics=nu)  # compile
 best = float("inf")
 for _ in range(3):
     t0 = time.process_time()
-    r = govjax.simulate(df, GovernorParams(), numerics=Numerics())
+    r = govjax.simulate(df, GovernorParams(), numerics=nu)
     best = min(best, time.process_time() - t0)
 print(f"{best / ((df.size - 1) * 100) * 1e9:.2f} ns/step, distance {r.distance_pu!r}")

@@ -26,7 +26,7 @@ import pandas as pd
 from ..data.gvo import GVORecord
 from ..data.records import DataError, FrequencyRecord
 from ..data.segments import segments_of
-from ..defaults import ACTUATOR_NAMES, FIT_JUMP_PU, FIT_SETTLE_S, SETTING_NAMES
+from ..defaults import ACTUATOR_NAMES, FIT_JUMP_PU, FIT_SETTLE_S, OUTPUT_STEP_S, SETTING_NAMES
 
 ACTUATOR = ACTUATOR_NAMES
 SETTINGS = SETTING_NAMES
@@ -60,6 +60,8 @@ class Alignment(NamedTuple):
     """Time of the simulation's first sample (UTC, or None for relative times)."""
     report: dict
     """Spans, settling, jumps, resampling: what alignment did."""
+    output_step_s: float = OUTPUT_STEP_S
+    """The simulation's output step the GVO was interpolated onto [s]."""
 
 
 # ============================================================================ alignment
@@ -122,7 +124,14 @@ def align(gvo: GVORecord, study, *, settle_s: float = FIT_SETTLE_S,
     """The frequency of ``study`` (a Study: its record, its reading, its output step) and the
     GVO on the simulation's clock (see the module docstring). Raises DataError for clocks that
     do not overlap, records too short, a flat GVO or a GVO that is really a frequency
-    record."""
+    record.
+
+    ``gvo``: the measured GVO (a ``GVORecord``; of a split one, the part that overlaps the
+    frequency longest is used); ``settle_s``: settling time left out at the simulation's start
+    [s] (default 300 s); ``jump_pu``: a GVO step larger than this between output samples
+    [pu of stroke] is a setpoint jump (default 0.005); ``jump_guard_s``: left out on either
+    side of a jump [s] (default 10 s); ``min_fit_s``: the shortest fitted window after the
+    settling time [s] (default 600 s)."""
     output_step = study.numerics.output_step
     freq = study.record
     gparts, fsegs = gvo.segments or (gvo,), segments_of(freq)
@@ -177,7 +186,7 @@ def align(gvo: GVORecord, study, *, settle_s: float = FIT_SETTLE_S,
                offsets=f"one offset per segment between setpoint jumps ({len(np.unique(segs))} "
                        "segment(s)), fitted in closed form (the residual's mean removed)")
     return Alignment(df, iv, study.reading.scan, study.reading.why, y, w,
-                     segs.astype(np.int32), int(segs.max()) + 1, sub.start, rep)
+                     segs.astype(np.int32), int(segs.max()) + 1, sub.start, rep, output_step)
 
 
 def _when(ts, secs):
@@ -192,7 +201,11 @@ def _flat(y, seg):
 # ============================================================================ residual
 def centred_residual(r, weight, segment, n_segments):
     """``weight * (r - offset[segment])`` with the least-squares offset per segment (the
-    weighted mean of ``r`` over it): the residual with the offsets profiled out."""
+    weighted mean of ``r`` over it): the residual with the offsets profiled out.
+
+    ``r``: the raw residual [pu]; ``weight``: 1 where a sample enters, 0 elsewhere;
+    ``segment``: the offset segment of each sample (ints below ``n_segments``, the number of
+    segments). Traceable (jit, grad)."""
     sw = jax.ops.segment_sum(weight, segment, n_segments)
     sr = jax.ops.segment_sum(weight * r, segment, n_segments)
     off = sr / jnp.maximum(sw, 1.0)
@@ -202,11 +215,20 @@ def centred_residual(r, weight, segment, n_segments):
 def gvo_residual(data: Alignment, names: Sequence[str], params, mech, numerics):
     """``residual(theta, mode, temperature)``: the centred residual [pu] of the measured GVO
     against the open-loop governor's (``simulate_gvo``) with the constants ``names`` set to
-    ``theta`` (the rest from ``params``, a GovernorParams, and ``mech``, a Mechanics)."""
+    ``theta`` (the rest from ``params``, a GovernorParams, and ``mech``, a Mechanics).
+
+    ``data``: the ``Alignment`` (its frequency, measured GVO, weights and segments);
+    ``names``: the constants of ``theta``, settings and actuator fields; ``numerics``: the
+    integration and output steps (its ``input_interp`` is replaced by the alignment's); its
+    output step must be the one the alignment was made at."""
     from dataclasses import replace
 
     from ..sim import drivers
 
+    if abs(numerics.output_step - data.output_step_s) > 1e-12:
+        raise ValueError(f"the alignment is on the {data.output_step_s:g} s output step, the "
+                         f"numerics' output step is {numerics.output_step:g} s: align again "
+                         "with the study whose numerics simulate it")
     nu = replace(numerics, input_interp=data.scan_interp)
     y, w = jnp.asarray(data.y), jnp.asarray(data.weight)
     seg = jnp.asarray(data.segment)

@@ -12,7 +12,7 @@ squared residual. Steps (docs/plant.md, "Calibration"):
    level: a setpoint jump (a step larger than ``jump_pu`` in one output step) starts a new
    segment, ``jump_guard_s`` around it left out; one offset per segment is fitted (in closed
    form: the residual's mean per segment is removed).
-2. :func:`fit`: projected Adam (optax) in box coordinates on the smooth model with a falling
+2. :func:`fit`: projected Adam (optax) in the tuner's box coordinates (``analysis.box``) on the smooth model with a falling
    temperature, from several starts inside :data:`BOUNDS`; then a few Levenberg-Marquardt
    (damped Gauss-Newton) steps on the smooth model at the lowest temperature; the residual is
    confirmed in exact mode.
@@ -44,6 +44,7 @@ import pandas as pd
 from .._json import jsonable
 from ..defaults import FIT_BOUNDS, FIT_ITERATIONS, FIT_NAMES, FIT_STARTS
 from ..data.records import DataError
+from .box import Box, project_to_box
 from .alignment import FLAT_PU, Alignment, align, gvo_residual  # noqa: F401 (align: API)
 
 
@@ -103,6 +104,7 @@ def _starts(theta0, lo, hi, k, seed):
 
 
 def _adam(loss_grad, u, opt: FitOptions):
+    """Adam (optax) in box coordinates, each step projected onto the box (``box``)."""
     import optax
 
     tx = optax.adam(opt.learning_rate)
@@ -114,7 +116,7 @@ def _adam(loss_grad, u, opt: FitOptions):
         if float(val) < best[0]:
             best = (float(val), u)
         upd, st = tx.update(g, st, u)
-        u = jnp.clip(optax.apply_updates(u, upd), 0.0, 1.0)
+        u = jnp.asarray(project_to_box(u, upd))
     val, _ = loss_grad(u, temps[-1])
     return (float(val), u) if float(val) <= best[0] else best
 
@@ -145,22 +147,27 @@ def _levenberg(res, jac, theta, lo, hi, steps):
 
 def fit(residual: Callable, theta0, lo, hi, opt: FitOptions = FitOptions()) -> FitResult:
     """Minimise the mean squared ``residual(theta, mode, temperature)`` inside ``lo..hi``
-    (the module docstring, step 2)."""
+    (the module docstring, step 2).
+
+    ``residual``: a traceable function of the constants (mode "smooth" or "exact", the
+    temperature [pu]) returning the residual array, zero at the samples left out (the mean is
+    over its nonzero entries); ``theta0``: the first start, in the order of ``lo`` and ``hi``
+    (each constant's bounds, in its own unit; a constant with ``lo == hi`` is held);
+    ``opt``: the search's ``FitOptions`` (starts, Adam steps, temperatures, LM steps, seed)."""
     t_start = time.perf_counter()
     theta0, lo, hi = (np.asarray(a, np.float64) for a in (theta0, lo, hi))
-    span = jnp.asarray(np.where(hi > lo, hi - lo, 0.0))
-    lo_j = jnp.asarray(lo)
+    box = Box.linear(lo, np.maximum(hi, lo))      # the tuner's box, on a linear scale
 
     def loss_u(u, T):
-        r = residual(lo_j + u * span, "smooth", T)
+        r = residual(box.theta(u), "smooth", T)
         return jnp.mean(r ** 2) / jnp.mean(jnp.asarray(r != 0, r.dtype)).clip(1e-12)
 
     loss_grad = jax.jit(jax.value_and_grad(loss_u))
     runs = []
     for u in _starts(theta0, lo, hi, opt.starts, opt.seed):
         val, u_end = _adam(loss_grad, jnp.asarray(u), opt)
-        runs.append(dict(start=(lo + u * (hi - lo)).tolist(),
-                         end=np.asarray(lo_j + u_end * span).tolist(), smooth_loss_pu2=val))
+        runs.append(dict(start=np.asarray(box.theta(jnp.asarray(u))).tolist(),
+                         end=np.asarray(box.theta(u_end)).tolist(), smooth_loss_pu2=val))
     sims = opt.starts * (opt.iterations + 1)
     best = min(runs, key=lambda d: d["smooth_loss_pu2"])
     T = opt.temperature_lo
@@ -199,8 +206,17 @@ def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None, lags: int = 0
                 measurement=None) -> dict:
     """95 % intervals, correlation and notes from the Gauss-Newton curvature (step 3):
     the sandwich ``(J^T J)^-1 S (J^T J)^-1`` with ``S`` the Newey-West covariance of the
-    scores over ``lags`` samples (``lags = 0``: ``s^2 J^T J`` with ``s^2 = RSS/(n - p)``, the
-    white-noise Gauss-Newton covariance), scaled by ``n / (n - p - offsets)``."""
+    scores over ``lags`` samples, scaled by ``n / (n - p - offsets)`` (``lags = 0``:
+    ``s^2 (J^T J)^-1`` with ``s^2 = RSS/(n - p - offsets)``, the white-noise Gauss-Newton
+    covariance).
+
+    ``names``: the fitted constants, in the order of ``theta`` (their values) and of the
+    columns of ``J`` (the residual Jacobian [n, p]); ``r``: the residual [pu];
+    ``n_offsets``: the offsets fitted beside them (one per segment), taken off the degrees of
+    freedom; ``mask``: the samples that enter (default: the nonzero entries of ``r``);
+    ``lags``: the Newey-West lags [samples] (``bandwidth``); ``measurement``: a covariance of
+    the constants from the GVO's quantisation (``quantisation_covariance``), used instead
+    when its variances are the wider on average; None: not considered."""
     from scipy import stats
 
     names = list(names)
@@ -255,7 +271,8 @@ def uncertainty(names, theta, r, J, n_offsets: int = 1, mask=None, lags: int = 0
 
 def resolution(y: np.ndarray) -> float:
     """The grid a GVO is quantised on [pu] (its smallest step, when nine in ten samples lie
-    on multiples of it), else 0."""
+    on multiples of it), else 0. ``y``: the GVO samples [pu of stroke]; fewer than 10 steps
+    give 0."""
     dy = np.abs(np.diff(y))
     dy = dy[dy > 1e-9]
     if dy.size < 10:
@@ -269,7 +286,11 @@ def quantisation_covariance(J, fitted, weight, segment, q, noise_pu, draws: int 
                             seed: int = 0) -> np.ndarray:
     """Covariance of the constants that quantising the fitted GVO at ``q`` [pu] (a random grid
     phase, white noise ``noise_pu`` before rounding) causes, to first order: the spread of
-    ``(J^T J)^-1 J^T e`` over ``draws`` such errors ``e`` (offsets removed per segment)."""
+    ``(J^T J)^-1 J^T e`` over ``draws`` such errors ``e`` (offsets removed per segment).
+
+    ``J``: the residual Jacobian [n, p]; ``fitted``: the fitted GVO [pu] at the output
+    samples; ``weight``: > 0 where a sample enters; ``segment``: the offset segment of each
+    sample (ints); ``seed``: of the random phases and noise."""
     w = weight > 0
     Jw = J[w]
     A = np.linalg.pinv(Jw.T @ Jw)
@@ -289,12 +310,20 @@ def quantisation_covariance(J, fitted, weight, segment, q, noise_pu, draws: int 
 
 def bandwidth(ki: float, bp: float, step_s: float, n: int) -> int:
     """Newey-West lags [samples]: the droop loop's time constant 1 / (Ki bp) (60 s with
-    Table 1), the slowest time scale of the governor's sensitivities; at most n / 4."""
+    Table 1), the slowest time scale of the governor's sensitivities; at most n / 4.
+
+    ``ki``: integral gain Ki [1/s]; ``bp``: permanent droop bp [pu/pu] (each floored at
+    1e-6); ``step_s``: the residual's sampling step [s] (the output step); ``n``: the
+    samples that enter. At least 1."""
     return int(max(1, min(round(1.0 / (max(ki, 1e-6) * max(bp, 1e-6)) / step_s), n // 4)))
 
 
 def reversals(y: np.ndarray, weight: np.ndarray, size_pu: float) -> int:
-    """Direction changes of the measured GVO by more than ``size_pu`` (what backlash needs)."""
+    """Direction changes of the measured GVO by more than ``size_pu`` (what backlash needs).
+
+    ``y``: the GVO [pu of stroke]; ``weight``: > 0 at the samples looked at (the others are
+    skipped); a change counts once the GVO has moved ``size_pu`` [pu] the other way from its
+    last extreme."""
     x = y[weight > 0]
     if x.size < 3:
         return 0
@@ -313,7 +342,14 @@ def reversals(y: np.ndarray, weight: np.ndarray, size_pu: float) -> int:
 def calibrate(data: CalibrationData, names: Sequence[str], params, mech, numerics,
               opt: FitOptions = FitOptions(), bounds: Optional[dict] = None) -> dict:
     """Fit ``names`` to the aligned data; the result (``fitted``, ``ci95``, ``correlation``,
-    ``rms_residual_pu``, ``rms_before_pu``, ``notes``, ``cost``, ...) as a dict."""
+    ``rms_residual_pu``, ``rms_before_pu``, ``notes``, ``cost``, ...) as a dict.
+
+    ``data``: the alignment (``alignment.align``); ``names``: distinct names of
+    ``FIT_NAMES`` (actuator ty, by, td; settings kp, ki, bp, tf, dead_zone,
+    floating_dead_zone); ``params`` (a GovernorParams) and ``mech`` (a Mechanics): the start of
+    the fitted constants and the values of the others; ``numerics``: the integration and
+    output steps of the simulation (its reading is the alignment's); ``opt``: the search's
+    ``FitOptions``; ``bounds``: {name: (lo, hi)} replacing those of ``BOUNDS``."""
     names = list(names)
     bad = [k for k in names if k not in FIT_NAMES]
     if bad or not names or len(set(names)) != len(names):

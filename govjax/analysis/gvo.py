@@ -58,7 +58,8 @@ def _runs_of(y_or_rec, stop_tol):
 def movements(y, threshold: float = 0.0, stop_tol: float = STOP_TOL) -> tuple[int, float]:
     """(amount, distance [pu]) with movements shorter than ``threshold`` left out of both
     (as :func:`govjax.sim.indicators.movements_numpy`). ``y``: an array or a GVORecord (summed over
-    its segments)."""
+    its segments). ``threshold`` [pu]; ``stop_tol``: a step with |dy| <= this [pu] is a stop
+    (default 1e-12)."""
     runs = _runs_of(y, stop_tol)
     keep = runs >= threshold
     return int(keep.sum()), float(runs[keep].sum())
@@ -66,7 +67,12 @@ def movements(y, threshold: float = 0.0, stop_tol: float = STOP_TOL) -> tuple[in
 
 def threshold_sweep(y, thresholds: Sequence[float] = DEFAULT_THRESHOLDS,
                     stop_tol: float = STOP_TOL) -> dict:
-    """Movement amount and distance for each threshold (paper Figure 5)."""
+    """Movement amount and distance for each threshold (paper Figure 5).
+
+    ``y``: an array or a GVORecord (summed over its segments) [pu of stroke];
+    ``thresholds``: non-empty, >= 0 [pu] (default 0 and 25 values from 1e-6 to 1e-2, sorted
+    on use); ``stop_tol``: a step with |dy| <= this [pu] is a stop. Also returns the amount
+    without a threshold and the raw distance (sum of |dy| of the movements)."""
     runs = np.sort(_runs_of(y, stop_tol))
     csum = np.concatenate([[0.0], np.cumsum(runs)])
     th = np.asarray(sorted(float(t) for t in thresholds), np.float64)
@@ -81,6 +87,10 @@ def threshold_sweep(y, thresholds: Sequence[float] = DEFAULT_THRESHOLDS,
 
 
 def gvo_summary(rec: GVORecord, thresholds=DEFAULT_THRESHOLDS) -> dict:
+    """The summary of a measured GVO that ``govjax gvo`` prints: source, start, sampling,
+    duration, segments, mean and std of the opening, the movement amount and distance at the
+    paper's threshold (1e-4 pu) and the sweep over ``thresholds`` [pu] (``threshold_sweep``),
+    counted at the measured sampling step. ``rec``: the ``GVORecord``."""
     sw = threshold_sweep(rec, thresholds)
     a, d = movements(rec, PAPER_THRESHOLD)
     parts = rec.segments or (rec,)
@@ -107,7 +117,12 @@ def compare(gvo: GVORecord, study, settings=None, *, settle_s: float = FIT_SETTL
     covers it, from its steady state; the first ``settle_s`` and the setpoint jumps are left
     out, and one offset per segment between jumps is removed. Returns the traces and: RMS
     difference, correlation, std of each, and the movement amount and distance of each at
-    ``threshold``, counted at the output step."""
+    ``threshold``, counted at the output step.
+
+    ``gvo``: the measured GVO (``GVORecord``); ``settings``: a GovernorParams; ``settle_s``:
+    the settling time [s] (default 300 s); ``jump_pu``: a GVO step larger than this between
+    output samples [pu of stroke] is a setpoint jump (default 0.005); ``threshold``: the
+    movement threshold [pu] (default the paper's 1e-4)."""
     from ..model.governor import GovernorParams
     from .alignment import align, gvo_residual
 
@@ -124,8 +139,12 @@ def compare(gvo: GVORecord, study, settings=None, *, settle_s: float = FIT_SETTL
     y_sim = y_meas - r[k]              # the simulated GVO with each segment's offset applied
     dm, ds = y_meas - y_meas.mean(), y_sim - y_sim.mean()
     corr = float(np.corrcoef(dm, ds)[0, 1]) if dm.std() > 0 and ds.std() > 0 else math.nan
-    am, dmv = movements(y_meas, threshold)
-    as_, dsv = movements(y_sim, threshold)
+    # each stretch between setpoint jumps counted on its own (a jump is no movement)
+    seg = al.segment[k]
+    counts = [(movements(y_meas[seg == g], threshold), movements(y_sim[seg == g], threshold))
+              for g in np.unique(seg)]
+    am, dmv = sum(c[0][0] for c in counts), sum(c[0][1] for c in counts)
+    as_, dsv = sum(c[1][0] for c in counts), sum(c[1][1] for c in counts)
     t = k * step
     f_hz = 50.0 * (1.0 + np.interp(t, np.arange(al.df.size) * al.interval_s, al.df))
     return jsonable(dict(

@@ -117,7 +117,8 @@ def paper_rows() -> list:
 
 def in_space(space: Space, p: GovernorParams) -> tuple:
     """(inside, why not): the setting is reachable by the tuner (tuned entries within bounds,
-    untuned ones at the base)."""
+    untuned ones at the base). ``space``: the tuned ``Space`` (its names, bounds and base);
+    ``p``: the setting (``GovernorParams``); "why not" is empty when it is inside."""
     for k in GovernorParams._fields:
         v = float(getattr(p, k))
         if k in space.names:
@@ -130,7 +131,13 @@ def in_space(space: Space, p: GovernorParams) -> tuple:
 
 
 def evaluate_paper(problem: Problem, fcr_product: Optional[str] = None) -> list:
-    """Exact figures, constraints and (optionally) FCR compliance of every paper setting."""
+    """Exact figures, constraints and (optionally) FCR compliance of every paper setting.
+
+    ``problem``: the tuning ``Problem`` whose study the settings of Tables 3 and 4
+    (``paper_rows``) are simulated on; each row is ``describe``'s dict (the linear constraints
+    only) with its ``label``, ``short``, ``table`` and whether it is ``in_space``.
+    ``fcr_product``: an FCR product (fcr-n, fcr-d-up, fcr-d-down) whose simulated tests
+    (``fcr.assess`` on the study's plant) give each row ``fcr_passed``; None: not assessed."""
     rows = paper_rows()
     ex = problem.exact([r[3] for r in rows], desc="paper settings")
     out = []
@@ -370,7 +377,16 @@ def front(problem: Problem, n_points: int = PARETO_POINTS, *, iterations: int = 
     points), the nearest ones moved to the default's std and to the std of each paper setting
     inside the space (so that a front point can dominate it), and every point warm-started from
     the phase-1 points on either side of its new bound. Then all are simulated exactly; points
-    that break a constraint or are dominated by another found are dropped."""
+    that break a constraint or are dominated by another found are dropped.
+
+    ``problem``: the tuning ``Problem``; ``n_points``: at least 2 (default 12);
+    ``iterations``: both phases together (default 30); ``std_max_rel``: the top of the std
+    range as a fraction of the default's std (None: the largest of 1.2 and each in-space
+    feasible paper setting's std + 0.01); ``paper_points``: the rows of ``evaluate_paper``
+    that set the range and the snapped bounds (None: none); ``start``: the phase-1 start
+    (default Table 1's settings), also ``tune``'s; ``snap_to_paper``: move the nearest
+    bounds just below the default's std and the in-space paper settings' stds (False: keep the
+    arc-length grid)."""
     if n_points < 2:
         raise ValueError(f"--points {n_points}: a front needs at least 2 points")
     t_begin = time.time()
@@ -416,7 +432,8 @@ def front(problem: Problem, n_points: int = PARETO_POINTS, *, iterations: int = 
 def choose(points: list, default: dict, key: str = "distance_pu") -> Optional[dict]:
     """What a user would pick first: the least wear (``key``: the objective's exact figure, GV
     travel by default) with a frequency std no worse than the default's (None when no point has
-    that)."""
+    that). ``points``: the front's points (dicts of exact figures, as ``front`` returns them);
+    ``default``: the default settings' exact figures (its ``freq_std_hz`` is the bound)."""
     ok = [p for p in points if p["freq_std_hz"] <= default["freq_std_hz"] * (1 + 1e-9)]
     return min(ok, key=lambda p: p[key]) if ok else None
 
@@ -450,7 +467,9 @@ def _against_line(d: dict, x, fr, order, wear: str = "distance") -> list:
 
 def compare_paper(points: list, paper_pts: list, key: str = "distance_pu") -> list:
     """For each paper setting: which front points dominate it in (wear ``key``, std), or why
-    none does."""
+    none does. ``points``: the front's points (``front``); ``paper_pts``: the paper's rows
+    (``evaluate_paper``). A setting no point dominates but within ``MATCH_PCT`` of the line
+    between the front points around its std is ``matched``."""
     out = []
     fr = np.array([[p[key], p["freq_std_hz"]] for p in points]).reshape(-1, 2)
     order = np.argsort(fr[:, 1]) if len(fr) else np.array([], int)
@@ -481,7 +500,12 @@ def compare_paper(points: list, paper_pts: list, key: str = "distance_pu") -> li
 
 # ============================================================================ against baselines
 def feasible_front(problem: Problem, settings, exact) -> list:
-    """The non-dominated points among the feasible ones of evaluated settings."""
+    """The non-dominated points among the feasible ones of evaluated settings.
+
+    ``problem``: the tuning ``Problem`` (its linear constraints decide feasibility; the
+    simulated FCR tests are not run; its ``relative`` figures decide domination);
+    ``settings``: the ``GovernorParams`` evaluated; ``exact``: their exact figures (dicts), in
+    the same order. Returns one dict per kept point: its settings and figures."""
     feas = [check_constraints(p, problem.constraints, problem.mech, problem.grid,
                               simulated_fcr=False)["feasible"] for p in settings]
     pts = [(p, e) for p, e, f in zip(settings, exact, feas) if f]
@@ -497,7 +521,11 @@ def hypervolumes(problem: Problem, fronts: dict, std_max_rel: float,
     """Hypervolume of each named front (lists of exact points) in relative units (distance and
     std as fractions of the default's) within the common region std <= ``std_max_rel``, with the
     reference point's distance 5 % of the range beyond the worst distance of any front there
-    (``key``: the wear figure, the objective's; distance by default)."""
+    (``key``: the wear figure, the objective's; distance by default).
+
+    ``problem``: the tuning ``Problem`` (the default's figures, ``reference``, normalise);
+    ``fronts``: {name: list of point dicts with ``key`` and ``freq_std_hz``}; ``std_max_rel``:
+    the top of the region as a fraction of the default's std."""
     ref = problem.reference()
     rel = {k: np.array([[p[key] / ref[key],
                          p["freq_std_hz"] / ref["freq_std_hz"]] for p in v]).reshape(-1, 2)
@@ -557,6 +585,9 @@ class FrontJob:
         self.tune_point, self.baselines = tune_point, baselines
 
     def charge(self, study, counter) -> None:
+        """Charge ``counter`` (a ``CostCounter`` of ``study``'s full simulations) with what the
+        front plans to run (the class docstring), each baseline at the front's budget, and the
+        paper's settings. ``study``: the problem's study (its counter sizes the budget)."""
         front = study.counter()
         self._front(study, front)
         for k, v in front.counts.items():
@@ -587,7 +618,11 @@ def pareto_cost(problem: Problem, *, n_points: int = PARETO_POINTS,
                 iterations: int = PARETO_ITERATIONS, tune_point=True,
                 baselines: Sequence[str] = ()) -> dict:
     """The estimated cost of ``pareto`` (``FrontJob``) in full simulations of the problem's
-    study, made before running by the counter the run charges."""
+    study, made before running by the counter the run charges.
+
+    ``problem``, ``n_points``, ``iterations`` (defaults 12 and 30), ``tune_point`` and
+    ``baselines`` are those ``pareto`` is given: only ``tune_point=True`` charges a ``tune``
+    run (a dict is a run made already), and each baseline runs at the front's budget."""
     return problem.study.cost(FrontJob(problem, n_points, iterations, tune_point is True,
                                        len(baselines)))
 
@@ -601,7 +636,13 @@ def pareto(problem: Problem, *, n_points: int = PARETO_POINTS,
     point a user would choose, hypervolumes and (optionally) ``baselines`` (``BASELINES``) in
     one result dict. ``tune_point``: add ``tune``'s point at the default's std (see
     :func:`front`). ``cost``: ``full_simulation_equivalents`` counted beside
-    ``estimated_full_simulation_equivalents`` (``pareto_cost``, made before running)."""
+    ``estimated_full_simulation_equivalents`` (``pareto_cost``, made before running).
+
+    ``n_points``: the front's points (default 12); ``iterations``: the optimiser's, both
+    phases (default 30); ``std_max_rel``: the top of the std range as a fraction of the
+    default's std (None: decided by :func:`front`); ``seed``: the random seed of the
+    baselines; ``start``: where the front's phase 1 and ``tune`` start (default the plant's
+    settings in service). The baselines run at the front's budget of full simulations."""
     if not isinstance(problem, Problem):
         raise TypeError(f"pareto takes a tuning Problem (Problem(study, ...)), got "
                         f"{type(problem).__name__}")
@@ -656,7 +697,10 @@ def read_front(path, require_points: bool = True) -> dict:
     numbers for ``distance_pu`` and ``freq_std_hz`` (optionally ``label``, ``settings``,
     ``movements``). Returns a dict with ``points`` (those with both numbers) and, where the
     file says, ``data`` (the record's summary it was computed on). ValueError (naming the
-    file and the fix) for a file that is not JSON, or (``require_points``) holds no point."""
+    file and the fix) for a file that is not JSON, or (``require_points``) holds no point.
+
+    ``path``: the JSON file; ``require_points``: refuse a file without a usable point (False:
+    return it with an empty ``points``)."""
     import json
 
     try:

@@ -22,7 +22,7 @@ from .._json import jsonable
 from .readers import header_names, read_series
 from .records import DataError, UniformSeries, _check_interval, _checked_samples, utc
 from .units import Quantity
-from ..defaults import GVO_UNITS
+from ..defaults import GVO_MAX_GAP_S, GVO_UNITS
 
 GVO_BAND_PU = (-0.05, 1.05)
 """Plausible band of an absolute opening [pu of stroke]; outside, a sample is a spike."""
@@ -98,15 +98,38 @@ def _not_frequency(segs, rep: dict, column, src: str) -> None:
         rep.setdefault("warnings", []).append(w)
 
 
+def _check_reader_keywords(kw: dict) -> None:
+    """TypeError for a keyword that ``read_series`` does not take (before any file is read)."""
+    import inspect
+
+    known = set(inspect.signature(read_series).parameters) - {"source", "quantity"}
+    bad = sorted(set(kw) - known)
+    if bad:
+        raise TypeError(f"read_gvo() got unexpected keyword argument(s) {bad}; the reader "
+                        f"takes {sorted(known)}")
+
+
 def read_gvo(source, *, column: Optional[str] = None, time_column: Optional[str] = None,
-             unit: str = "auto", stroke: Optional[float] = None, max_gap_s: float = 10.0,
+             unit: str = "auto", stroke: Optional[float] = None,
+             max_gap_s: float = GVO_MAX_GAP_S,
              long_gaps: str = "split", band=GVO_BAND_PU, start=None, end=None,
              **kw) -> GVORecord:
     """Read a measured guide-vane opening (see the module docstring). ``column``: the GVO
     column (default: a name with gvo/opening/guide vane/servo/stroke..., else detected);
     ``stroke``: full stroke in the file's unit (values are divided by it). Long gaps split
     the record: ``GVORecord.segments`` holds the parts (the indicators are summed over
-    them)."""
+    them).
+
+    ``source``: a file, folder, archive, glob pattern or list of files; ``time_column``: the
+    time column (default: detected); ``unit``: ``auto``, ``pu`` or ``percent`` (ignored when
+    ``stroke`` is given); ``max_gap_s``: gaps up to this [s] are interpolated (default 10 s);
+    ``long_gaps``: what longer ones do, ``split`` (default), ``refuse`` or ``interpolate``;
+    ``band``: (low, high) [pu of stroke] outside which a sample is a spike (default -0.05 to
+    1.05); ``start`` / ``end``: keep [start, end) (timestamps, or seconds from the first
+    time). ``kw``: the other keywords of :func:`govjax.data.readers.read_series` (``format``,
+    ``tz``, ``duplicates``, ``order``, ``resample``, ``dayfirst``, ``date_format``); any other
+    raises TypeError before a file is read."""
+    _check_reader_keywords(kw)
     u = str(unit or "auto").lower()
     if stroke is not None:
         if not (stroke > 0):

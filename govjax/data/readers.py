@@ -105,6 +105,20 @@ def read_frequency(source, *, format: str = "auto", column: Optional[str] = None
     first where the data decide it (a day above 12 anywhere); a record that never decides
     it is refused unless ``dayfirst=True`` or ``date_format=`` (a strftime format, e.g.
     ``'%m/%d/%Y %H:%M:%S'``) says. The report's ``date_format`` says what was used.
+
+    ``source``: a file, folder, archive, glob pattern or list of files; ``format``: the layout
+    (``auto``, ``fingrid``, ``dtu``, ``statnett``, ``csv``, ``parquet``); ``column``: the
+    frequency column (default: detected; needed for a wide file); ``time_column``: the time
+    column (default: detected); ``unit``: ``hz`` (absolute), ``hz-deviation``,
+    ``mhz-deviation`` or ``auto`` (detected, reported); ``tz``: the time zone of naive
+    timestamps (default UTC; Europe/Helsinki for the Fingrid layout); ``max_gap_s``: gaps up
+    to this [s] are interpolated (default 300 s); ``long_gaps``: what longer ones do,
+    ``split`` (segments, default), ``refuse`` or ``interpolate`` (with a warning);
+    ``duplicates``: rows at one time with differing values are refused (``refuse``, default)
+    or resolved (``first``, ``last``, ``mean``), identical ones always dropped; ``order``: times
+    that jump back are refused (``refuse``, default) or the rows sorted (``sort``);
+    ``spike_band_hz``: (low, high) [Hz] outside which a sample is a spike (default 47.5 to
+    52.5 Hz; it must contain 50 Hz).
     """
     seg_recs, rep, src = read_series(source, FREQUENCY, band=_band(spike_band_hz), format=format,
                                      column=column, time_column=time_column,
@@ -142,6 +156,9 @@ def load_frequency(path, *, unit: str = "auto", column: Optional[str] = None,
     ``allow_long_gaps=True`` (then interpolated, with a warning); nothing is resampled.
     ``start`` / ``end``: keep [start, end) only (timestamps, or seconds from the file's first
     time), applied before gaps are checked.
+
+    ``path``: a file, folder, archive, glob pattern or list of files (as
+    :func:`read_frequency`'s ``source``); the layout is detected.
     """
     return read_frequency(path, unit=unit, column=column, time_column=time_column,
                           max_gap_s=max_gap_s,
@@ -159,7 +176,16 @@ def read_series(source, quantity: Quantity, *, band=None, format: str = "auto",
     """The reader for any measured quantity (frequency, a guide-vane opening): returns
     (segments as [(values, interval_s, start)], report, source text). ``unit`` is passed
     to ``quantity.detect`` / ``quantity.convert``; ``band`` (low, high) in the converted
-    unit: values outside are spikes."""
+    unit: values outside are spikes.
+
+    ``source``: a file, folder, archive, glob pattern or list of files; ``quantity``: what is
+    read (its unit detection and conversion, e.g. ``units.FREQUENCY``). The other keywords
+    are :func:`read_frequency`'s, with its defaults except ``resample`` (default None: as
+    sampled): ``format`` (the layout), ``column`` / ``time_column`` (default: detected),
+    ``tz`` (of naive timestamps, default UTC), ``max_gap_s`` [s] and ``long_gaps`` (the gap
+    rules), ``duplicates`` and ``order`` (refuse, or resolve / sort), ``resample`` ('auto',
+    None or a step [s]), ``start`` / ``end`` (keep [start, end)), ``dayfirst`` and
+    ``date_format`` (how ambiguous dates are read)."""
     rules = Rules(fmt=(format or "auto").lower(), unit=unit, tz=tz, max_gap_s=float(max_gap_s),
                   long_gaps=long_gaps, duplicates=duplicates, order=order, band=band,
                   resample=resample, start=start, end=end).check()

@@ -58,6 +58,9 @@ class Reading:
         return change_point_interpolate(df) if self.used == "change-point" else df
 
     def as_dict(self) -> dict:
+        """The reading as a result's JSON has it: ``requested``, ``used``, ``scan_interp``
+        (``scan``) and ``why``; ``effective_resolution_s`` [s] where it was measured (finite),
+        and ``long_gaps_interpolated`` where the reader bridged long gaps."""
         d = dict(requested=self.requested, used=self.used, scan_interp=self.scan, why=self.why)
         if math.isfinite(self.effective_resolution_s):
             d["effective_resolution_s"] = self.effective_resolution_s

@@ -20,7 +20,11 @@ from .grid import GridParams
 
 
 def response_time(kp, ki, bp):
-    """T_r of eq. (17) [s] (jnp version of ``formulas.response_time``)."""
+    """T_r of eq. (17) [s] (jnp version of ``formulas.response_time``):
+    (1 + bp Kp) / (bp Ki) (1 - ln(1 + bp Kp)).
+
+    ``kp``: proportional gain Kp [pu/pu]; ``ki``: integral gain Ki [1/s]; ``bp``: permanent
+    droop bp [pu/pu] (> 0). Scalars or arrays (broadcast), traceable."""
     return (1.0 + bp * kp) / (bp * ki) * (1.0 - jnp.log1p(bp * kp))
 
 
@@ -37,6 +41,11 @@ def step_matrices(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechani
     A_closed: governor + plant + grid (the load disturbance is an input, so the grid inverse and
     its reference governor do not enter). A_governor: the governor alone (droop loop), error 0.
     The smooth blocks at zero width are exactly the identity, so these are the linear model's.
+
+    ``p``: the settings (Kp, Ki, bp, Tf; the widths are set to zero); ``dt``: the integration
+    step [s] (default 0.01 s); ``mech``: the actuator (Ty [s], Td [s]; its backlash By is set
+    to zero), whose delay sets the buffer's length; ``grid``: the turbine and grid (K, Tw, M,
+    D).
     """
     cfg = gv.StepConfig.make(dt, mech, "smooth")  # the shortest buffer that holds Td
     mc = gv.mech_coefficients(mech._replace(by=0.0), cfg)
@@ -96,6 +105,10 @@ def stability(p: GovernorParams, dt: float = 0.01, mech: Mechanics = Mechanics()
     the continuous rate s = ln(z)/dt (``loop``: "closed loop" or "governor droop loop";
     ``growth_rate_per_s`` Re s, > 0 grows; ``time_constant_s`` 1/|Re s|; ``period_s``
     2 pi/|Im s|, None for a real mode; ``spectral_radius`` |z|).
+
+    ``p``: the settings; ``dt``: the integration step [s] (default 0.01 s); ``mech``: the
+    actuator (default Table 1's: Ty, By, Td); ``grid``: the turbine and grid (default Table
+    2's: K, Tw, M, D). ``dt``, ``mech`` and ``grid`` are static (a new value recompiles).
 
     >>> stability(GovernorParams())["stable"]
     True

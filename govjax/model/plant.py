@@ -236,7 +236,8 @@ def parse_plant(text: str, source: str = "<text>") -> Plant:
 
 def read_plant(path) -> Plant:
     """The plant of a TOML file (docs/plant.md); PlantError (one line: key, file, line) for a
-    file that cannot be used, OSError for one that cannot be read."""
+    file that cannot be used, OSError for one that cannot be read. ``path``: the file (a str
+    or path-like; UTF-8 text); missing keys keep the paper's values."""
     with open(path, "rb") as fh:
         raw = fh.read()
     try:
@@ -334,7 +335,8 @@ def turbine_of(plant, ideal: bool = False):
 
 def constants_of(plant) -> PlantConstants:
     """The ``PlantConstants`` of a ``Plant`` (or the constants themselves); TypeError naming
-    the fix for anything else."""
+    the fix for anything else. ``plant``: a ``Plant`` (its settings in service become the
+    ``reference``, with its actuator and grid) or a ``PlantConstants`` (returned as it is)."""
     if isinstance(plant, PlantConstants):
         return plant
     if isinstance(plant, Plant):
@@ -346,7 +348,12 @@ def constants_of(plant) -> PlantConstants:
 def with_overrides(plant: Plant, **flags) -> Plant:
     """The plant with command-line values for one run: keywords ty, by, td, tw, turbine_k,
     grid_m, grid_d (None: keep the file's). Each value that differs from the file's is listed
-    in ``overrides``; a value out of range raises PlantError naming the flag."""
+    in ``overrides``; a value out of range raises PlantError naming the flag.
+
+    ``plant``: the plant the flags change; ``flags``: ``ty`` (servo lag Ty [s]), ``by``
+    (backlash By [pu of stroke]), ``td`` (delay Td [s]), ``tw`` (water time constant Tw [s]),
+    ``turbine_k`` (plant gain K [pu]), ``grid_m`` (inertia M [s]), ``grid_d`` (damping D
+    [pu]); an unknown keyword raises TypeError."""
     known = {f[2:].replace("-", "_"): f for f in FLAGS}
     values = {(t, k): v for t, kv in file_values(plant).items() for k, v in kv.items()
               if v is not None}

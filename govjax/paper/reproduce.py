@@ -28,7 +28,8 @@ REPRODUCE_NUMERICS = Numerics(threshold=PAPER_THRESHOLD_PU)
 
 
 def settings_dict(p: GovernorParams) -> dict:
-    """The settings as a dict of floats (the ``settings`` of every JSON result)."""
+    """The settings as a dict of floats (the ``settings`` of every JSON result). ``p``: a
+    ``GovernorParams``; the keys are its fields, in order."""
     return {k: float(v) for k, v in p._asdict().items()}
 
 
@@ -60,7 +61,8 @@ def reproduce_table(table: int, study: Study, *, progress: bool = False,
     on the study's record, reading, plant (its actuator, turbine, grid and in-service settings,
     the grid inverse's reference governor) and numerics; a record split by long gaps is
     simulated segment by segment and summed. ``unstable``: labels of rows whose closed loop is
-    unstable on the plant (marked ``"stable": false``; see ``unstable_rows``)."""
+    unstable on the plant (marked ``"stable": false``; see ``unstable_rows``).
+    ``progress``: show a progress bar over the batch's chunks."""
     if table not in paper.TABLES:
         raise ValueError(f"table must be 3 or 4, got {table!r}")
     rows_in = paper.TABLES[table]
@@ -121,8 +123,13 @@ def _pct(v, base) -> Optional[float]:
 
 
 def findings(table: int, rows: list) -> dict:
-    """The paper's qualitative findings, checked on the simulated rows (True = holds)."""
-    pct = [r["sim_pct"] for r in rows]
+    """The paper's qualitative findings, checked on the simulated rows (True = holds).
+
+    ``table``: 3 (distance against Kp and Ki; row 5's movements) or 4 (floating dead zone
+    against dead zone; the linear filter); ``rows``: the rows of ``reproduce_table`` (their
+    ``label``, ``settings``, ``sim_pct`` and ``paper`` entries)."""
+    nan = float("nan")   # a row without a percentage (a diverged or zero default) holds nothing
+    pct = [{k: nan if v is None else v for k, v in r["sim_pct"].items()} for r in rows]
     if table == 3:
         d = [p["distance_pu"] for p in pct]
         m = [p["movements"] for p in pct]

@@ -43,7 +43,7 @@ from ..model.numerics import Numerics
 from ..model.plant import PlantConstants, constants_of
 from . import engine as sm
 from . import indicators as mt
-from .drivers import SCAN_NUMERICS, SimResult, summarize, validate_inputs
+from .drivers import SCAN_NUMERICS, SimResult, check_mode, summarize, validate_inputs
 
 AXIS = "batch"
 """The mesh axis name along which batches (of settings, or of time chunks) are sharded."""
@@ -58,6 +58,10 @@ def stack_settings(settings) -> GovernorParams:
     Accepts a sequence of ``GovernorParams`` or dicts (missing fields take the defaults),
     a ``GovernorParams`` whose fields are arrays or scalars (broadcast together), or a dict
     of arrays (e.g. a pandas DataFrame's columns: ``df.to_dict("list")``).
+
+    ``settings``: one of those; missing fields take the ``GovernorParams`` defaults (Table 1),
+    an unknown field in a dict raises ValueError, as do an empty sequence and fields that do
+    not stack to 1-D.
     """
     if isinstance(settings, GovernorParams):
         cols = [np.asarray(v, np.float64) for v in settings]
@@ -83,7 +87,10 @@ def stack_settings(settings) -> GovernorParams:
 def state_axes(cfg: sm.SimConfig) -> sm.SimState:
     """vmap axes of a batch's ``SimState``: 0 where the state depends on the settings, None
     for the parts that do not (measured input, reference governor, grid inverse, the
-    measured frequency's statistics and band count)."""
+    measured frequency's statistics and band count).
+
+    ``cfg``: the scan's configuration; the loops it does not run (``open_loop``,
+    ``closed_loop``) and the band count when ``band`` is off have no state (None)."""
     gov = gv.GovState(0, 0, 0, 0, 0, 0)
     loop = sm.ClosedLoop(None, None, None, gov, 0, 0) if cfg.closed_loop else None
     mov = jax.tree_util.tree_map(lambda _: 0, cfg.indicators.init()) if cfg.open_loop else None
@@ -192,7 +199,14 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
     included. ``batch_size`` settings run per compiled call; ``devices`` (default all of
     ``jax.devices()``, or a list, or a ``jax.sharding.Mesh`` with the one axis ``"batch"``)
     share each batch. ``plant`` (a Plant or PlantConstants) is shared by all settings, traced.
+
+    ``mode``: exact or smooth; ``temperature``: the smooth corners' width [pu] (default 0, for
+    exact mode; give one > 0 in smooth mode); ``open_loop``: simulate the governors under study
+    on the measured frequency (the movement indicators; NaN without it); ``closed_loop``:
+    simulate the closed loops (the frequency statistics; NaN without it); ``progress``: show
+    a progress bar over batches x chunks.
     """
+    check_mode(mode, temperature)
     plant = constants_of(plant)
     p_all = stack_settings(settings)
     df = validate_inputs(df, p_all, plant.actuator, interval_s)
@@ -242,7 +256,10 @@ def simulate_batch(df, settings, *, interval_s: float = 1.0, numerics: Numerics 
 
 
 def result_table(settings, r: SimResult):
-    """Settings and their indicators as a pandas DataFrame (one row per setting)."""
+    """Settings and their indicators as a pandas DataFrame (one row per setting).
+
+    ``settings``: what ``stack_settings`` takes, in the order of ``r``; ``r``: the
+    ``SimResult`` of ``simulate_batch`` over them (its per-setting fields become columns)."""
     import pandas as pd
 
     p = stack_settings(settings)

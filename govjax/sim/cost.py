@@ -58,4 +58,6 @@ class Simulations:
         self.n = int(n)
 
     def charge(self, study, counter: CostCounter) -> None:
+        """Charge ``counter`` (a ``CostCounter`` of ``study``'s full simulations) with the
+        job's ``n`` exact runs of the whole record; ``study`` is not otherwise used."""
         counter.exact(self.n)

@@ -182,7 +182,11 @@ INDICATORS = ("distance_pu", "movements", "raw_distance_pu", "freq_mean_offset_h
 
 
 def summarize(cfg: SimConfig, s: SimState, duration_s: float) -> SimResult:
-    """The indicators of a finished state (``engine.finalize``)."""
+    """The indicators of a finished state ``s`` (``engine.finalize``) as a ``SimResult``.
+
+    ``cfg``: the run's configuration (which loops ran, the mode, whether the band was
+    counted: what was not simulated is NaN); ``duration_s``: the time from the first sample
+    to the last [s], stored as it is."""
     nan = jnp.nan
     band = _band_minutes(cfg, s)
     dist, amount, raw = cfg.indicators.summary(s.mov) if cfg.open_loop else (nan, nan, nan)
@@ -234,7 +238,12 @@ def run(df: np.ndarray, params: GovernorParams, cfg: SimConfig, plant: PlantCons
     """The host-side loop of one run over the (checked) array ``df``: from the steady state at
     ``df[0]``, chunk after chunk of one compiled function. ``on_outputs(outputs, keep)`` gets
     each chunk's recorded outputs ({name: [chunk * n_out]}) and which of them are real (the
-    last chunk is padded). Returns the finished state (``engine.finalize``)."""
+    last chunk is padded). Returns the finished state (``engine.finalize``).
+
+    ``params``: one setting (``GovernorParams``); ``cfg``: the scan's configuration
+    (``engine.make_config``); ``plant``: the traced ``PlantConstants``; ``chunk_intervals``:
+    input intervals per compiled chunk; ``temperature``: the smooth corners' width [pu] (0 in
+    exact mode); ``progress``: show a progress bar over the chunks, labelled ``desc``."""
     nxt, valid = chunk_record(df, chunk_intervals)
     ri = run_inputs(params, cfg, temperature, plant)
     s = initial_state(cfg, df[0], ri)
@@ -257,7 +266,14 @@ def simulate_array(df, params: GovernorParams = GovernorParams(), *, interval_s:
     the closed-loop frequency, accumulated in the scan, with the minutes outside 49.9-50.1 Hz;
     ``wear`` (a ``wear.WearSpec``, or True) adds the rainflow counts of the GVO and of the
     unit's power; ``damage_exponent`` M >= 1 in smooth mode the differentiable damage proxy.
-    ``plant``: a Plant or PlantConstants (traced: a new value does not recompile)."""
+    ``plant``: a Plant or PlantConstants (traced: a new value does not recompile).
+
+    ``params``: the setting (default Table 1's); ``interval_s``: the sampling interval [s];
+    ``mode``: exact or smooth; ``temperature``: the smooth corners' width [pu] (must be > 0 in
+    smooth mode; default 0); ``open_loop``: simulate the governor under study on the measured
+    frequency (the movement indicators; NaN without it, and needed for ``wear``);
+    ``closed_loop``: simulate the closed loop (the frequency statistics; NaN without it);
+    ``progress``: show a progress bar over the chunks."""
     check_mode(mode, temperature)
     plant = constants_of(plant)
     df = validate_inputs(df, params, plant.actuator, interval_s)
@@ -278,6 +294,8 @@ def simulate_array(df, params: GovernorParams = GovernorParams(), *, interval_s:
             on_outputs=None if counts is None else counts.feed)
     r = jax.tree_util.tree_map(lambda v: float(v) if isinstance(v, jax.Array) else v,
                                summarize(cfg, s, (df.size - 1) * interval_s))
+    if mode == "exact" and math.isfinite(r.movements):
+        r = r._replace(movements=int(round(r.movements)))   # a count in exact mode
     if counts is None:
         return r
     return r._replace(wear=counts.result(numerics, plant.grid))
@@ -293,6 +311,13 @@ def trace_array(df, params: GovernorParams = GovernorParams(), *, start_s: float
     the window's samples are kept. Returns numpy arrays: ``t_s`` (from the array's start),
     ``f_meas_hz``, ``y_open`` (GVO driven by the measured frequency), ``y_ref`` (the settings in
     service), ``y_cl`` and ``f_cl_hz`` (closed loop) and ``dpl`` (load disturbance, pu).
+
+    ``df``: one uninterrupted array of deviations [pu], sampled every ``interval_s`` [s];
+    ``params``: the setting under study (default Table 1's); ``start_s``, ``duration_s``: the
+    window [s from the array's first sample] (default the first hour), which must end at or
+    before the array's last sample; ``numerics``: the steps and the scan's reading (``hold`` or
+    ``linear``); ``plant``: a Plant or PlantConstants; ``mode``: exact or smooth;
+    ``temperature``: the smooth corners' width [pu] (> 0 in smooth mode; default 0).
     """
     check_mode(mode, temperature)
     plant = constants_of(plant)
@@ -329,6 +354,11 @@ def simulate_traced(params: GovernorParams, df, cfg: SimConfig, temperature=0.0,
     ``checkpoint=True`` each chunk is rematerialised in reverse mode, so memory grows with
     n_chunks + chunk instead of their product (choose chunk ~ sqrt(n) for sqrt growth).
     ``stacked=False``: the arrangement for a vmap over settings (``engine._interval``).
+
+    ``params``: the setting (traced); ``df``: the deviations [pu], unchecked; ``cfg``: the
+    scan's configuration (``engine.make_config``); ``temperature``: the smooth corners' width
+    [pu] (0 in exact mode); ``chunk_intervals``: input intervals per chunk (default 3600,
+    at most the record's). The result's ``duration_s`` is the simulated time [s].
     """
     plant = constants_of(plant)
     df = jnp.asarray(df, jnp.float64)

@@ -45,7 +45,8 @@ from ..model.plant import PlantConstants, constants_of
 from . import engine as sm
 from . import indicators as mt
 from .batch import AXIS, _fetch, _put, _resolve_mesh
-from .drivers import SCAN_NUMERICS, INDICATORS, SimResult, summarize, validate_inputs
+from .drivers import (SCAN_NUMERICS, INDICATORS, SimResult, check_mode, summarize,
+                      validate_inputs)
 
 DEFAULT_WARMUP_S = 900.0
 DEFAULT_CHUNKS = 64
@@ -82,7 +83,10 @@ def _compiled(cfg: sm.SimConfig, warm: int, mesh):
 
 
 def chunk_layout(n_intervals: int, n_chunks: int):
-    """(chunks, intervals per chunk): equal chunks, the last padded, none empty."""
+    """(chunks, intervals per chunk): equal chunks, the last padded, none empty.
+
+    ``n_intervals``: the record's input intervals (samples - 1); ``n_chunks``: the chunks asked
+    for (at most ``n_intervals`` are made, and fewer where equal chunks leave some empty)."""
     k = max(1, min(int(n_chunks), n_intervals))
     ln = math.ceil(n_intervals / k)
     return math.ceil(n_intervals / ln), ln
@@ -100,7 +104,17 @@ def simulate_time_parallel(df, params: GovernorParams = GovernorParams(), *,
     Exact for ``n_chunks=1``; otherwise the indicators differ from ``simulate`` by what the
     warm-up did not forget (measure it for your data: benchmarks/bench_scan.py). The number
     of chunks padded to the device count is sharded over ``devices`` (default all).
+
+    ``df``: one uninterrupted array of deviations [pu], sampled every ``interval_s`` [s];
+    ``params``: the setting (default Table 1's); ``n_chunks``: default 64; ``warmup_s``:
+    default 900 s, >= 0; ``numerics``: the steps and the scan's reading (``hold`` or
+    ``linear``); ``plant``: a Plant or PlantConstants; ``mode``: exact or smooth;
+    ``temperature``: the smooth corners' width [pu] (default 0, for exact mode);
+    ``open_loop``, ``closed_loop``: which systems run (the movement indicators, the frequency
+    statistics; NaN for the one left out). The minutes outside the band are not counted here
+    (NaN).
     """
+    check_mode(mode, temperature)
     plant = constants_of(plant)
     df = validate_inputs(df, params, plant.actuator, interval_s)
     if not warmup_s >= 0:

@@ -98,7 +98,10 @@ def _value_and_jacobian(theta, base, consts, df, temperature, weights=None, *, c
 
 
 def default_chunk(n_intervals: int, method: str) -> int:
-    """Chunk length of the outer scan: ~sqrt(n) for checkpointed reverse mode."""
+    """Chunk length of the outer scan: ~sqrt(n) for checkpointed reverse mode.
+
+    ``n_intervals``: the record's input intervals; ``method``: "reverse" gives
+    ceil(sqrt(``n_intervals``)), anything else (forward mode) ``n_intervals`` up to 3600."""
     if method == "reverse":
         return max(1, int(math.ceil(math.sqrt(n_intervals))))
     return min(3600, max(1, n_intervals))
@@ -126,6 +129,13 @@ def gradients(df, params: GovernorParams = GovernorParams(), *, interval_s: floa
     ``weights`` ({output: w}) asks instead for the gradient of one scalar, sum w * output (an
     optimiser's objective): reverse mode then needs a single backward pass. The result has the
     key ``"objective"`` in ``values`` and ``grad``.
+
+    ``params``: the setting at which to differentiate (default Table 1's); ``interval_s``:
+    the sampling interval [s]; ``numerics``: the steps and the scan's reading; ``temperature``:
+    the smooth corners' width [pu] (default 1e-6; > 0 in smooth mode); ``method``: "forward"
+    (default) or "reverse"; ``outputs``: default all three; ``mode``: "smooth" (default) or
+    "exact" (``EXACT_WRT`` only, no ``movements``); ``chunk_intervals``: input intervals per
+    chunk of the outer scan (default ``default_chunk``).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")

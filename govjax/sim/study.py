@@ -70,6 +70,9 @@ class Segment:
     """False: shorter than the study's ``min_segment_s``, left out."""
 
     def info(self) -> dict:
+        """The segment as a result lists it: its ``index``, ``start`` (a timestamp string, or
+        None for a record without timestamps), ``samples`` and ``duration_s`` (first sample to
+        last [s])."""
         r = self.record
         return dict(index=self.index, start=None if r.start is None else str(r.start),
                     samples=r.n, duration_s=r.duration_s)
@@ -89,7 +92,12 @@ def _as_record(record, interval_s: float):
 
 
 def settings_of(settings, base: GovernorParams) -> GovernorParams:
-    """Settings from a ``GovernorParams``, or a dict of some of its fields over ``base``."""
+    """Settings from a ``GovernorParams``, or a dict of some of its fields over ``base``.
+
+    ``settings``: None (``base`` itself), a ``GovernorParams`` (returned as it is) or a dict
+    of some of its fields (converted to float, the others taken from ``base``); an unknown field
+    or any other type raises TypeError. ``base``: the settings a dict changes (usually the
+    plant's in service)."""
     if settings is None:
         return base
     if isinstance(settings, GovernorParams):
@@ -248,7 +256,11 @@ class Study:
         return self._derived(self.record, plant, self.numerics)
 
     def with_numerics(self, **changes) -> "Study":
-        """The same record and reading with some numerics changed (e.g. ``dt=0.05``)."""
+        """The same record and reading with some numerics changed (e.g. ``dt=0.05``).
+
+        ``changes``: fields of ``Numerics`` and their new values (``dataclasses.replace``: an
+        unknown field raises TypeError); ``input_interp`` is refused, since the reading is
+        decided once per study."""
         if "input_interp" in changes:
             raise TypeError("the reading is decided once per study: build a new Study to read "
                             "the record another way")
@@ -280,7 +292,11 @@ class Study:
 
     # ------------------------------------------------------------------ checks
     def make_config(self, mode: str = "exact", open_loop: bool = True, closed_loop: bool = True):
-        """The scan's static configuration for this study (``engine.make_config``)."""
+        """The scan's static configuration for this study (``engine.make_config``): its
+        interval, numerics and actuator, with ``mode`` (exact or smooth), ``open_loop`` (run
+        the governor under study on the measured frequency: the movement indicators) and
+        ``closed_loop`` (run the grid inverse and the closed loop: the frequency statistics).
+        Raises ValueError for numerics that do not fit the record or the actuator."""
         from .engine import make_config
 
         return make_config(self.interval_s, self.numerics, mode, open_loop, closed_loop,
@@ -301,8 +317,10 @@ class Study:
         return self._stability[key]
 
     def require_stable(self, settings=None, what: str = "the settings") -> dict:
-        """``stability``, raising ``UnstableSettings`` (naming the growing mode) when a mode
-        does not decay."""
+        """``stability`` of ``settings`` (default: the plant's in service; a dict of some
+        fields changes them), raising ``UnstableSettings`` (naming the growing mode) when a mode
+        does not decay. ``what``: how the error message names the settings (e.g. "the tuned
+        settings")."""
         p = settings_of(settings, self.plant.settings)
         st = self.stability(p)
         if not st["stable"]:
@@ -331,9 +349,15 @@ class Study:
         over every simulated segment, each from the steady state at its first sample; the
         segments' indicators merged (sums; frequency moments from counts, means and stds).
 
-        ``mode``: exact or smooth (``temperature`` [pu], default 1e-6); ``wear``: True or a
-        ``WearSpec`` for rainflow counts (one uninterrupted record); ``damage_exponent``: the
-        smooth damage proxy's M."""
+        ``settings``: a ``GovernorParams`` or a dict of some of its fields (None: the plant's
+        in service). ``mode``: exact or smooth; ``temperature``: the smooth corners' width [pu]
+        (default 1e-6 in smooth mode, 0 in exact mode); ``wear``: True or a ``WearSpec`` for
+        rainflow counts (one uninterrupted record); ``damage_exponent``: the smooth damage
+        proxy's M (0: off; >= 1 in smooth mode). ``open_loop``: simulate the governor under
+        study on the measured frequency (the movement indicators; NaN without it);
+        ``closed_loop``: simulate the closed loop (the frequency statistics; NaN without it).
+        ``progress``: show a progress bar (over chunks for one segment, over segments for
+        several)."""
         p = settings_of(settings, self.plant.settings)
         temperature = _temperature(mode, temperature)
         if wear not in (None, False) and len(self.simulated) > 1:
@@ -354,8 +378,18 @@ class Study:
                        progress: bool = False) -> drivers.SimResult:
         """Many settings (``batch.stack_settings``: a list, a dict of arrays, ...) as one
         compiled, vmapped program sharded over ``devices`` (default every device JAX sees):
-        a ``SimResult`` of arrays [n_settings], equal to ``simulate`` setting by setting."""
+        a ``SimResult`` of arrays [n_settings], equal to ``simulate`` setting by setting.
+
+        ``settings``: what ``batch.stack_settings`` takes (a list of GovernorParams or dicts,
+        a GovernorParams of arrays, a dict of arrays); a field a dict leaves out takes the
+        plant's settings in service, as ``simulate`` does. ``mode``: exact or
+        smooth; ``temperature``: the smooth corners' width [pu] (default 1e-6 in smooth mode,
+        0 in exact mode); ``batch_size``: settings per compiled call (default
+        ``batch.DEFAULT_BATCH``, 64; rounded up to a multiple of the device count);
+        ``progress``: show a progress bar over batches x chunks."""
         temperature = _temperature(mode, temperature)
+        drivers.check_mode(mode, temperature)
+        settings = _over(settings, self.plant.settings)
         runs = [_batch.simulate_batch(
             seg.df, settings, interval_s=self.interval_s, numerics=self.numerics,
             plant=self.constants, mode=mode, temperature=temperature, batch_size=batch_size,
@@ -370,7 +404,12 @@ class Study:
         holds the window (``drivers.trace_array``): its arrays (``t_s``, ``f_meas_hz``,
         ``y_open``, ``y_ref``, ``y_cl``, ``f_cl_hz``, ``dpl``), the ``segment`` that holds it,
         the window's ``start`` (a timestamp, or None) and the closed loop's ``freq_std_hz`` over
-        it (NaN where it diverged)."""
+        it (NaN where it diverged).
+
+        ``settings``: a ``GovernorParams`` or a dict of some of its fields (None: the plant's
+        in service); ``start_s``, ``duration_s``: the window [s] (default the first hour); it
+        must lie inside one segment. ``mode``: exact or smooth; ``temperature``: the smooth
+        corners' width [pu] (default 1e-6 in smooth mode, 0 in exact mode)."""
         p = settings_of(settings, self.plant.settings)
         seg, at = self._segment_at(start_s, duration_s)
         tr = drivers.trace_array(seg.df, p, start_s=at, duration_s=duration_s,
@@ -388,7 +427,11 @@ class Study:
     def gradients(self, settings=None, *, temperature: float = TEMPERATURE_PU, **options) -> dict:
         """Smooth-mode values and derivatives of the indicators (``sensitivity.gradients``;
         ``options``: wrt, outputs, method, mode, chunk_intervals, weights) on one
-        uninterrupted record."""
+        uninterrupted record.
+
+        ``settings``: the point of differentiation, a ``GovernorParams`` or a dict of some of
+        its fields (None: the plant's in service); ``temperature``: the smooth corners' width
+        [pu] (default 1e-6). A record split by long gaps raises ValueError."""
         from .sensitivity import gradients
 
         p = settings_of(settings, self.plant.settings)
@@ -443,6 +486,21 @@ class Study:
         return total._replace(segments=per, skipped=skipped)
 
 
+def _over(settings, base: GovernorParams):
+    """Batch settings whose dicts leave fields out: those fields from ``base``."""
+    from collections.abc import Mapping
+
+    if isinstance(settings, GovernorParams):
+        return settings
+    if isinstance(settings, Mapping):
+        unknown = sorted(set(settings) - set(GovernorParams._fields))
+        if unknown:
+            raise TypeError(f"unknown settings {unknown}; known: {GovernorParams._fields}")
+        return {k: settings.get(k, getattr(base, k)) for k in GovernorParams._fields}
+    return [s if isinstance(s, GovernorParams) else settings_of(dict(s), base)
+            for s in settings]
+
+
 def _timedelta(seconds: float):
     import pandas as pd
 
@@ -485,8 +543,11 @@ def merge_results(results: Sequence[drivers.SimResult], counts: Sequence[float]
     scalar = np.ndim(results[0].distance_pu) == 0
     fix = (lambda v: float(v)) if scalar else (lambda v: np.asarray(v))
     r0 = results[0]
+    moves = fix(total("movements"))
+    if r0.mode == "exact":          # a count in exact mode
+        moves = int(round(moves)) if scalar and np.isfinite(moves) else moves
     return drivers.SimResult(
-        fix(total("distance_pu")), fix(total("movements")), fix(total("raw_distance_pu")),
+        fix(total("distance_pu")), moves, fix(total("raw_distance_pu")),
         fix(off), fix(std), fix(moff), fix(mstd), float(sum(r.duration_s for r in results)),
         fix(total("freq_minutes_outside_band")), fix(total("measured_minutes_outside_band")),
         fix(total("damage_proxy")), mode=r0.mode)
@@ -496,7 +557,11 @@ def study_of(record, *, plant: Optional[Plant] = None, numerics: Optional[Numeri
              interval_s: float = 1.0, min_segment_s: float = MIN_SEGMENT_S) -> Study:
     """``record`` as a Study: a Study is returned as it is (giving ``plant`` or ``numerics``
     with one is refused: they are decided already), anything else (a record, an array) becomes
-    one on ``plant`` (default the paper's) with ``numerics``."""
+    one on ``plant`` (default the paper's) with ``numerics`` (default ``Numerics()``).
+
+    ``interval_s``: the sampling interval [s] of an array of deviations (a record carries its
+    own); ``min_segment_s``: segments shorter than this [s] are left out (default 60 s). Both
+    are ignored when ``record`` is a Study."""
     if isinstance(record, Study):
         if plant is not None or numerics is not None:
             raise TypeError("a Study carries its plant and numerics already: use "
@@ -519,6 +584,13 @@ def simulate(record, settings=None, *, plant: Optional[Plant] = None,
     between its samples as ``numerics.input_interp`` asks (default ``auto``: between change
     points for a ~10 s staircase, as the command line does). ``settings``: a GovernorParams or
     a dict of some fields (default: the plant's in service). See ``Study.simulate``.
+
+    ``plant``: a ``Plant`` (default the paper's); ``numerics``: a ``Numerics`` (default
+    ``Numerics()``); neither may be given with a Study. ``min_segment_s``: segments shorter
+    than this [s] are left out (default 60 s). ``mode``: exact or smooth; ``temperature``: the
+    smooth corners' width [pu] (default 1e-6 in smooth mode, 0 in exact mode); ``wear``: True
+    or a ``WearSpec`` for the rainflow counts (one uninterrupted record); ``damage_exponent``:
+    the smooth damage proxy's M (0: off); ``progress``: show a progress bar.
 
     >>> import numpy as np, govjax
     >>> df = 0.00035 * np.sin(2 * np.pi * np.arange(601.0) / 60)

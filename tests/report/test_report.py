@@ -130,16 +130,15 @@ def test_report_markdown_with_pngs_on_the_synthetic_record(tmp_path, capsys):
     assert "the tuner was left out (--no-tune)" in md
 
 
-@pytest.mark.slow
 def test_report_with_the_tuner_states_its_basis(tmp_path, capsys):
-    """The quick report traces a front and recommends a setting on a stated proxy (about
-    2.5 minutes on 2 cores)."""
+    """The quick report traces a front and recommends a setting on a stated proxy (43 minutes
+    of the synthetic record: about half a minute on 2 cores)."""
     out = tmp_path / "t"
-    assert cli.main(["report", "--days", "0.1", "--quick", "--out", str(out), "--format-out",
+    assert cli.main(["report", "--days", "0.03", "--quick", "--out", str(out), "--format-out",
                      "md", "--json", "--no-progress"]) == 0
     res = json.loads(capsys.readouterr().out)
     md = (out / "report.md").read_text()
-    basis = "a proxy of the record: 2.4 h from time 0, dt 0.05 s"
+    basis = "a proxy of the record: 0.7 h from time 0, dt 0.05 s"
     assert f"traced by the tuner on {basis}" in md and f"computed on {basis}" in md
     rec = res["recommended"]
     # the recommended setting keeps the default's std (the tuner's bound) and is FCR-checked

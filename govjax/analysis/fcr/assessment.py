@@ -32,9 +32,9 @@ from .signals import (evaluate_step_sequence, interpolate_response, simulate_res
 class Requirement:
     """One requirement's verdict: ``margin`` >= 0 passes (> 0 for a strict relation "<").
 
-    ``id`` "Req. 1" ... "Req. 9"; ``basis`` "simulated" or "linear"; ``value`` and ``limit`` in
-    ``unit`` (fraction of the theoretical activation, seconds for energies, or the Nyquist
-    plane's units for Req. 8).
+    ``id`` "Req. 1" ... "Req. 10" (and "Req. 1b"); ``basis`` "simulated" or "linear";
+    ``value`` and ``limit`` in ``unit`` (fraction of the theoretical activation, seconds for
+    energies, or the Nyquist plane's units for Req. 8).
     """
 
     id: str
@@ -52,6 +52,7 @@ class Requirement:
     """the requirement's place in the Nordic FCR technical requirements (section, equation)"""
 
     def as_dict(self) -> dict:
+        """Every field as a plain dict (a result's JSON entry of the requirement)."""
         return dict(id=self.id, name=self.name, basis=self.basis, value=self.value,
                     limit=self.limit, relation=self.relation, passed=self.passed,
                     margin=self.margin, unit=self.unit, note=self.note, source=self.source)
@@ -90,12 +91,18 @@ class FcrReport:
         return all(r.passed for r in self.requirements if r.basis != "linear")
 
     def requirement(self, id_, basis="simulated"):
+        """The requirement ``id_`` (e.g. "Req. 8") on ``basis`` ("simulated" or "linear"); the
+        first of several with that id (Req. 8 has three entries); KeyError when none."""
         for r in self.requirements:
             if r.id == id_ and r.basis == basis:
                 return r
         raise KeyError((id_, basis))
 
     def as_dict(self) -> dict:
+        """The report as ``govjax fcr``'s JSON: product, settings, actuator, turbine,
+        numerics, the normalisation (theoretical capacity), the grids, the verdicts
+        (``passed``, ``passed_linear``), the requirements, ``extra`` and the sine, ramp and step
+        tests' figures (without their time series)."""
         pr = product(self.product)
         d = dict(
             product=self.product,
@@ -137,7 +144,10 @@ SRC_REQ9 = "§3.3 Req. 9, Eq. 11, Tab. 7, §4.4 Eq. 33"
 
 def largest_k_dyn(f, w, pr: Product, t_fme) -> float:
     """The largest K_dyn <= 1 (steps of 0.001 down to 0.5) with which Req. 9 passes: F / K_dyn
-    in the closed loop (§3.3); 0.5 when none does."""
+    in the closed loop (§3.3); 0.5 when none does.
+
+    ``f``: the unit's response F on the grid ``w`` [rad/s]; ``pr``: the FCR ``Product`` (its
+    Req. 9 grid); ``t_fme``: the measurement lag T_FME [s] (0: off)."""
     for k in np.arange(1.0, 0.4995, -0.001):
         if float(np.max(np.asarray(performance_curve(f, w, pr, t_fme, k)))) < 1.0:
             return float(k)
@@ -147,7 +157,12 @@ def largest_k_dyn(f, w, pr: Product, t_fme) -> float:
 def frequency_requirements(f, w, pr: Product, basis: str, note: str, t_fme: float,
                            closed_loop: Optional[dict]) -> list:
     """Req. 8 (distance to -1, negative-axis crossings, closed-loop poles unless ``closed_loop``
-    is None) and Req. 9 of F on the grid w."""
+    is None) and Req. 9 of F on the grid w.
+
+    ``f``: the unit's response F(jw) on ``w`` [rad/s]; ``pr``: the FCR ``Product`` (its
+    stability and performance grids); ``basis``: "simulated" or "linear", written into each
+    entry; ``note``: where F came from, the start of each entry's note; ``t_fme``: the
+    measurement lag T_FME [s] (0: off); ``closed_loop``: ``closed_loop_check``'s dict."""
     fme = f"T_FME {t_fme:g} s" if t_fme else "no F_FME"
     st = np.asarray(stability_curve(f, w, pr, t_fme))
     k = int(np.argmin(st))
@@ -174,7 +189,11 @@ def frequency_requirements(f, w, pr: Product, basis: str, note: str, t_fme: floa
 
 def closed_loop_check(params, pr: Product, mech, turbine, dt, t_fme) -> dict:
     """Unstable poles of the unit's own droop loop (``model.linear.stability``, at dt) plus
-    those of the loop F G_stab with the grid (encirclements of -1 on 1e-5 ... 1e3 rad/s)."""
+    those of the loop F G_stab with the grid (encirclements of -1 on 1e-5 ... 1e3 rad/s).
+
+    ``params``: the settings; ``pr``: the FCR ``Product`` (its stability grid); ``mech``: the
+    actuator; ``turbine``: the turbine model; ``dt``: the integration step [s]; ``t_fme``:
+    the measurement lag T_FME [s] (0: off)."""
     own = stability(params, dt=dt, mech=mech)["spectral_radius_governor"]
     n = encirclements(params, pr, mech=mech, turbine=turbine, t_fme=t_fme)
     own_unstable = own >= 1.0
@@ -210,7 +229,10 @@ def _step_requirements(params, pr: Product, mech, turbine, dt, keep_series):
 
 
 def step_requirements(steps, basis) -> list:
-    """FCR-N Req. 1 entries of ``evaluate_step_sequence``'s result."""
+    """FCR-N Req. 1 entries of ``evaluate_step_sequence``'s result.
+
+    ``steps``: that result (its 49.9 and 50.1 Hz ratios and margins); ``basis``: "simulated" or
+    "linear", written into each entry."""
     reqs = []
     for key in ("49.9", "50.1"):
         r = steps[key]
@@ -232,7 +254,10 @@ def _ramp_requirements(params, pr: Product, mech, turbine, dt, keep_series, read
 
 
 def ramp_requirements(ramps, basis) -> list:
-    """FCR-D Req. 1, 1b, 2, 3 and 4 entries of ``evaluate_ramps``'s result."""
+    """FCR-D Req. 1, 1b, 2, 3 and 4 entries of ``evaluate_ramps``'s result.
+
+    ``ramps``: that result (as ``ramps.ramp_tests`` returns it); ``basis``: "simulated" or
+    "linear", written into each entry."""
     act, de = ramps["activation"], ramps["deactivation"]
     src = "Tab. 4"
     reqs = [
@@ -265,7 +290,8 @@ def ramp_requirements(ramps, basis) -> list:
 
 
 def linearity_requirement(sine, basis="simulated") -> Requirement:
-    """Req. 10 entry of the sine tests (the worst period)."""
+    """Req. 10 entry of the sine tests (the worst period). ``sine``: ``signals.sine_tests``'s
+    result (its ``periods`` and ``linearity``); ``basis``: written into the entry."""
     k = int(np.argmax(sine["linearity"]))
     return _req("Req. 10", "dynamic linearity: residual / sine of the fit", basis,
                 sine["linearity"][k], REQ10_LIMIT, "<",
@@ -277,7 +303,12 @@ def capacity(reqs, pr: Product, bp, k_dyn_req9, rated_mw=None) -> dict:
     """Reduction factors and capacity (Eq. 3, 5; the digest's reading of K): K_ss = min(1,
     dP_meas / (0.95 dP_th)); K_dyn = min(1, Req. 2 / 0.86, Req. 3 / 3.2 (FCR-D), the largest K
     with which Req. 9 passes); C = min(K_ss, K_dyn) dP_th; qualifies when K >= 0.9 (FCR-N),
-    0.75 (FCR-D)."""
+    0.75 (FCR-D).
+
+    ``reqs``: the report's requirements (those on the basis "simulated" are used); ``pr``: the
+    FCR ``Product``; ``bp``: the permanent droop bp [pu/pu] (it sets dP_th); ``k_dyn_req9``:
+    the largest K_dyn with which Req. 9 passes (``largest_k_dyn``); ``rated_mw``: the unit's
+    rated power [MW], which adds ``capacity_mw`` (None: left out)."""
     sim = {(r.id, r.name): r for r in reqs if r.basis == "simulated"}
     r1 = [r.value for r in sim.values() if r.id == "Req. 1"]
     k_ss = min([1.0] + [v / K_SS_FRACTION for v in r1]) if r1 else None
@@ -314,6 +345,15 @@ def assess(params: GovernorParams = GovernorParams(), prod="fcr-n", *,
     prequalification test would see); "linear" from the analytic F(jw) without backlash (dead
     zones by their describing function at the test amplitude). F_FME (``t_fme`` [s], 0: off) is
     applied once, to the frequency-domain checks (Req. 8, 9).
+
+    ``params``: the settings (default Table 1's); ``prod``: fcr-n (default), fcr-d-up or
+    fcr-d-down; ``dt``: the integration step of the simulated tests [s] (default 0.01 s);
+    ``simulate``: run the time-domain tests (False: the linear checks only);
+    ``keep_series``: keep the tests' time series in the report; ``n_grid``: points of the
+    frequency grid over the tested periods (default 400); ``mode_shifting``: FCR-D also tested
+    at the high-stability periods (90, 150, 300 s); ``ramp_reading``: Tab. 4's ramp times,
+    "rate" (default) or "printed"; ``req4_integrand``: Req. 4's integrand, "signed" (default)
+    or "positive".
     """
     mech = plant.actuator
     turbine = turbine_of(plant, ideal_turbine) if turbine is None else turbine
@@ -367,7 +407,12 @@ def paper_settings() -> list:
 def paper_summary(prod="fcr-n", *, plant: Plant = DEFAULT_PLANT, ideal_turbine: bool = False,
                   dt: float = 0.01, **options) -> list:
     """``assess`` of every ``paper_settings`` row (``options``: those of ``assess``): JSON-able
-    dicts (label, settings, passed, requirements, capacity)."""
+    dicts (label, settings, passed, requirements, capacity).
+
+    ``prod``: the FCR product (default fcr-n); ``plant``: the unit's actuator and turbine
+    (default the paper's); ``ideal_turbine``: dP = dY (Tw 0); ``dt``: the integration step of
+    the simulated tests [s] (default 0.01 s). An unknown keyword in ``options`` raises
+    TypeError."""
     rows = []
     for label, p in paper_settings():
         rep = assess(p, prod, plant=plant, ideal_turbine=ideal_turbine, dt=dt, **options)

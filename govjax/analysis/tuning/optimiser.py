@@ -23,8 +23,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
-from optax.projections import projection_box
 
+from ..box import project_to_box
 from .constraints import stability_constraint
 from .problem import Problem, progress_bar
 from ...defaults import TUNE_ITERATIONS
@@ -161,11 +161,6 @@ def constrained_descent(schedule, deltas, momentum: Optional[float] = None
     """The optimiser's step (module docstring); follow it by ``project_to_box``."""
     return optax.chain(projected_descent(deltas), per_member(optax.sgd(schedule, momentum)),
                        add_restoration(deltas), scale_by_member())
-
-
-def project_to_box(u, updates) -> np.ndarray:
-    """The iterate after the step: u + updates projected onto the box [0, 1]."""
-    return np.array(projection_box(optax.apply_updates(u, updates), 0.0, 1.0))
 
 
 # ============================================================================ the iterations

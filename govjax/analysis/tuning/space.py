@@ -14,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...model.governor import GovernorParams
+from ..box import Box
 from ...defaults import DEFAULT_BOUNDS, DEFAULT_PARAMS, TUNABLE
 
 LOG_SCALE = ("ki",)
@@ -130,21 +131,12 @@ class Space:
         return np.array([float(getattr(p, k)) for k in self.names])
 
     def frac_of_theta(self, theta):
-        theta = np.asarray(theta, float)
-        out = np.empty_like(theta)
-        for i, (l, h, lg) in enumerate(zip(self.lo, self.hi, self.log)):
-            x = theta[..., i]
-            out[..., i] = (np.log(x / l) / np.log(h / l)) if lg else (x - l) / (h - l)
-        return out
+        """Box coordinates (numpy, not clipped) of the physical parameters ``theta``."""
+        return self.box.frac_of_theta(theta)
 
     def theta_of_frac(self, frac) -> np.ndarray:
         """Physical parameters (numpy) of box coordinates ``frac``, clipped to [0, 1]."""
-        frac = np.clip(np.asarray(frac, float), 0.0, 1.0)
-        out = np.empty_like(frac)
-        for i, (l, h, lg) in enumerate(zip(self.lo, self.hi, self.log)):
-            out[..., i] = np.exp(math.log(l) + math.log(h / l) * frac[..., i]) if lg else \
-                l + (h - l) * frac[..., i]
-        return out
+        return self.box.theta_of_frac(frac)
 
     def u_of_theta(self, theta) -> np.ndarray:
         """Box coordinates of theta, a start on a bound moved ``START_INSIDE`` inside."""
@@ -152,13 +144,12 @@ class Space:
 
     def theta(self, u):
         """Physical parameters x(u) (jnp; the last axis is the parameter; u in [0, 1])."""
-        cols = []
-        for i, (l, h, lg) in enumerate(zip(self.lo, self.hi, self.log)):
-            if lg:
-                cols.append(jnp.exp(math.log(l) + math.log(h / l) * u[..., i]))
-            else:
-                cols.append(l + (h - l) * u[..., i])
-        return jnp.stack(cols, axis=-1)
+        return self.box.theta(u)
+
+    @property
+    def box(self) -> Box:
+        """The box and box coordinates of the tuned parameters (``analysis.box``)."""
+        return Box(self.lo, self.hi, self.log)
 
     def centre(self) -> np.ndarray:
         """Box coordinates of the middle of the box (a second start, away from the defaults)."""

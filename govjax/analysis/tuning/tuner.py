@@ -30,7 +30,13 @@ class InfeasibleError(ValueError):
 
 def describe(problem: Problem, p: GovernorParams, ex: Optional[dict] = None,
              simulated_fcr: Optional[bool] = None) -> dict:
-    """One setting as reported: settings, exact figures, relative figures, constraints."""
+    """One setting as reported: settings, exact figures, relative figures, constraints.
+
+    ``problem``: the tuning ``Problem`` (its study, constraints, actuator and grid); ``p``:
+    the setting; ``ex``: its exact figures (default: simulated now, ``problem.exact``); the
+    relative figures are in percent of the default settings' (Table 1, ``problem.reference``).
+    ``simulated_fcr``: whether the FCR constraint is also confirmed by the simulated tests
+    (None: as the constraints say, ``Constraints.confirm_fcr``)."""
     if ex is None:
         ex = problem.exact([p])[0]
     ref = problem.reference()
@@ -156,7 +162,8 @@ def _tuned_result(problem: Problem, ex: dict, described: dict, minimise_wear: bo
 
 def later_iterations(iterations: int) -> int:
     """Iterations of a round after the first (one that corrects the proxy's bias): half the
-    first's, at least 10, never more than the first's."""
+    first's, at least 10, never more than the first's. ``iterations``: the first round's (at
+    least 1 is returned)."""
     return max(1, min(iterations, max(10, iterations // 2)))
 
 
@@ -177,6 +184,9 @@ class TuneJob:
         self.holdout_steps = holdout_steps
 
     def charge(self, study, counter) -> None:
+        """Charge ``counter`` (a ``CostCounter`` of the study's full simulations) with what the
+        tuning plans to run (the class docstring). ``study``: the study charged for, unused
+        here: the steps come from the problem's proxy and the hold-out's ``holdout_steps``."""
         pr = self.problem
         b, n_tan, steps = self.members, pr.space.size, pr.proxy_runs.steps
         w = self.SECOND_ROUND
@@ -191,7 +201,12 @@ class TuneJob:
 def tune_cost(problem: Problem, *, iterations: int = TUNE_ITERATIONS, multistart: bool = True,
               start: Optional[GovernorParams] = None, holdout=None) -> dict:
     """The estimated cost of ``tune`` (``TuneJob``), in full simulations of the problem's
-    study, with the counter's counts; made before running, by the counter the run charges."""
+    study, with the counter's counts; made before running, by the counter the run charges.
+
+    ``problem``, ``iterations`` (the first round's), ``multistart``, ``start`` (default the
+    plant's settings in service) and ``holdout`` (a Study, or None) are those ``tune`` is
+    given: ``multistart`` and ``start`` decide how many members run, ``holdout`` adds its two
+    exact runs (the tuned and the default settings)."""
     start = problem.study.plant.settings if start is None else start
     members = len(_starts(problem.space, start, multistart))
     job = TuneJob(problem, iterations, members, 0 if holdout is None else holdout.n_steps)
@@ -270,7 +285,12 @@ def tune(problem: Problem, *, max_freq_std=None, max_distance=None,
 def evaluate_on(study, settings: Sequence[GovernorParams], labels: Sequence[str],
                 counter=None) -> dict:
     """Exact figures of several settings on another study (e.g. days held out from tuning),
-    through its batch path; ``counter`` (a ``CostCounter``) is charged their cost."""
+    through its batch path; ``counter`` (a ``CostCounter``) is charged their cost.
+
+    ``study``: the Study to evaluate on; ``settings``: the ``GovernorParams`` to simulate;
+    ``labels``: one name per setting, the keys of the result (each a dict of the exact
+    figures; with a label ``default``, every entry also gets ``distance_pct`` and
+    ``freq_std_pct`` relative to it); the result's ``duration_s`` is the study's [s]."""
     r = study.simulate_batch(list(settings))
     if counter is not None:
         counter.exact(len(settings), study.n_steps)
