@@ -14,7 +14,8 @@ PUBLIC_MODULES = (
     "govjax.sim.study", "govjax.sim.drivers", "govjax.sim.batch", "govjax.sim.parallel",
     "govjax.sim.sensitivity", "govjax.sim.cost", "govjax.data.reading", "govjax.data.readers",
     "govjax.data.gvo", "govjax.model.plant", "govjax.model.linear",
-    "govjax.analysis.tuning.tuner", "govjax.analysis.pareto", "govjax.analysis.calibrate",
+    "govjax.analysis.tuning.tuner", "govjax.analysis.pareto", "govjax.analysis.dominance",
+    "govjax.analysis.calibrate",
     "govjax.analysis.alignment", "govjax.analysis.gvo", "govjax.analysis.fcr.assessment",
     "govjax.paper.reproduce",
 )

@@ -74,6 +74,7 @@ def run(args):
                            f"govjax calibrate: {g.source} against {study.record.source}")
     res["plant"] = plant_dict(new)
     res["numerics"] = study.numerics_info()
+    res["input_interp_used"] = study.reading.why
     files = []
     if args.out:
         with open(args.out, "w", encoding="utf-8") as fh:

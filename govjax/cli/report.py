@@ -77,7 +77,7 @@ def _period(info: dict) -> str:
 def check_front_period(path: str, study) -> str:
     """The front of ``govjax pareto --json`` must have been computed on the record of this
     report (same start and length); a front that does not say (hand-made) is used and said so."""
-    from ..analysis.pareto import read_front
+    from ..analysis.dominance import read_front
 
     try:
         front = read_front(path, require_points=False)
@@ -99,7 +99,7 @@ def check_front_period(path: str, study) -> str:
 
 
 def _has_points(path: str) -> None:
-    from ..analysis.pareto import read_front
+    from ..analysis.dominance import read_front
 
     try:
         read_front(path)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._json import jsonable
+from .reading import decide
 from .records import F0, DataError, dominant_period_s, mean_std, pooled_resolution_s
 
 
@@ -22,7 +23,8 @@ def summary(rec) -> dict:
     segment, summed, gaps excluded: (n - 1) x sampling_s, what a simulation covers and every
     result's ``duration_s``), ``sampling_s`` (the
     file's sampling interval), ``effective_resolution_s`` (median time between value
-    changes), ``gaps`` (each: start, length_s, action), ``mean_offset_hz`` (50 - mean),
+    changes), ``input_interp_used`` (how a simulation reads the record by default, the auto
+    reading of ``data.reading.decide``), ``gaps`` (each: start, length_s, action), ``mean_offset_hz`` (50 - mean),
     ``std_hz`` (= ``std_hz_raw_samples``: the std of the samples as read, one every
     ``sampling_s`` with gaps interpolated, not of the simulator's input, which is interpolated
     between samples; ``std_hz_reading`` says so), ``minutes_outside_49_9_50_1`` (time outside
@@ -58,6 +60,7 @@ def summary(rec) -> dict:
         samples=int(sum(x.n for x in segs)),
         effective_resolution_s=r.get("effective_resolution_s",
                                      pooled_resolution_s([s.hz for s in segs], iv)),
+        input_interp_used=decide(rec).why,
         gaps=[dict(start=g["start"], length_s=g["length_s"], action=g.get("action",
                                                                           "interpolated"))
               for g in r.get("gaps", {}).get("listed", [])],

@@ -13,7 +13,7 @@ from typing import NamedTuple, Optional
 
 from ..analysis import fcr
 from ..analysis.pareto import pareto as pareto_front
-from ..analysis.pareto import read_front
+from ..analysis.dominance import read_front
 from ..analysis.tuning import InfeasibleError, Problem, Proxy, tune
 from ..model.governor import GovernorParams
 from ..model.plant import Plant
@@ -80,7 +80,7 @@ def _assess(settings: dict, plant: Plant, simulate: bool) -> dict:
 
 
 def load_front(path: str) -> Optional[dict]:
-    """A front from a JSON file (``analysis.pareto.read_front``); None when it holds no
+    """A front from a JSON file (``analysis.dominance.read_front``); None when it holds no
     point."""
     got = read_front(path)
     return got if got["points"] else None

@@ -91,6 +91,12 @@ def _as_record(record, interval_s: float):
                       "govjax.data.read_frequency, or an array of deviations [pu])") from None
 
 
+def _known_fields(settings) -> None:
+    unknown = sorted(set(settings) - set(GovernorParams._fields))
+    if unknown:
+        raise TypeError(f"unknown settings {unknown}; known: {GovernorParams._fields}")
+
+
 def settings_of(settings, base: GovernorParams) -> GovernorParams:
     """Settings from a ``GovernorParams``, or a dict of some of its fields over ``base``.
 
@@ -103,9 +109,7 @@ def settings_of(settings, base: GovernorParams) -> GovernorParams:
     if isinstance(settings, GovernorParams):
         return settings
     if isinstance(settings, dict):
-        unknown = sorted(set(settings) - set(GovernorParams._fields))
-        if unknown:
-            raise TypeError(f"unknown settings {unknown}; known: {GovernorParams._fields}")
+        _known_fields(settings)
         return base._replace(**{k: float(v) for k, v in settings.items()})
     raise TypeError(f"settings must be a GovernorParams or a dict of its fields, got "
                     f"{type(settings).__name__}")
@@ -493,9 +497,7 @@ def _over(settings, base: GovernorParams):
     if isinstance(settings, GovernorParams):
         return settings
     if isinstance(settings, Mapping):
-        unknown = sorted(set(settings) - set(GovernorParams._fields))
-        if unknown:
-            raise TypeError(f"unknown settings {unknown}; known: {GovernorParams._fields}")
+        _known_fields(settings)
         return {k: settings.get(k, getattr(base, k)) for k in GovernorParams._fields}
     return [s if isinstance(s, GovernorParams) else settings_of(dict(s), base)
             for s in settings]
