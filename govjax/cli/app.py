@@ -34,7 +34,7 @@ import sys
 from . import (calibrate, data, fcr, gvo, pareto, plant, report, reproduce, simulate,
                spectrum, trace, tune)
 from .._json import jsonable
-from .options import CLIError, UnstableError, cli_words, common_options
+from .options import CLIError, NotMetError, UnstableError, cli_words, common_options
 
 # one module per command, in the order ``govjax --help`` lists them; each has register(sub, common)
 COMMANDS = (simulate, reproduce, spectrum, trace, fcr, data, gvo, report, tune, pareto, plant,
@@ -45,8 +45,10 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="govjax", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="exit status: 0 done; 2 a bad input (the message names "
-                                        "it and the fix); 3 unstable settings; 1 an internal "
-                                        "error (--debug shows it); 130 interrupted")
+                                        "it and the fix); 3 unstable settings; 4 a bound or "
+                                        "requirement that no setting found meets (the best found "
+                                        "is still given); 1 an internal error (--debug shows "
+                                        "it); 130 interrupted")
     ap.add_argument("--debug", action="store_true",
                     help="show the Python traceback of an unexpected error (any position)")
     ap.add_argument("--no-cache", action="store_true",
@@ -93,6 +95,11 @@ def main(argv=None) -> int:
             print(json.dumps(jsonable(e.result), indent=2, allow_nan=False))
         print(f"govjax {args.command}: {_one_line(str(e))}", file=sys.stderr)
         return 3
+    except NotMetError as e:
+        if getattr(args, "json", False) in (True, "-"):
+            print(json.dumps(jsonable(e.result), indent=2, allow_nan=False))
+        print(f"govjax {args.command}: not met: {_one_line(str(e))}", file=sys.stderr)
+        return 4
     except BrokenPipeError:     # the reader of stdout (e.g. head) has gone: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141

@@ -19,6 +19,15 @@ class CLIError(Exception):
     pass
 
 
+class NotMetError(CLIError):
+    """A bound or a requirement that no setting found meets (exit status 4); ``result`` is what
+    --json prints: the best setting found, and why it falls short."""
+
+    def __init__(self, message: str, result: dict):
+        super().__init__(message)
+        self.result = result
+
+
 class UnstableError(CLIError):
     """Settings whose closed loop is unstable (exit status 3); ``result`` is what --json prints."""
 

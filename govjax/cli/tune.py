@@ -108,6 +108,19 @@ def problem_from_args(args, study):
     return problem, start
 
 
+def not_met(run):
+    """``run()``, a tuning whose bound no setting may meet: ``InfeasibleError`` becomes exit
+    status 4 with the best setting found (``options.NotMetError``)."""
+    from ..analysis.tuning import InfeasibleError
+
+    try:
+        return run()
+    except InfeasibleError as e:
+        best = getattr(e, "best", None)
+        raise cli.NotMetError(str(e), dict(feasible=False, reason=str(e), best=best,
+                                           rounds=getattr(e, "rounds", None))) from None
+
+
 def _iterations(v):
     """--iterations: a whole number of at least 1 (0 would return the start unchanged)."""
     try:
@@ -174,8 +187,9 @@ def run(args) -> dict:
                      "shorter period (--start/--end)")
     cli.say(args, f"tune: about {est['full_simulation_equivalents']:.3g} full simulations "
                   f"(~{est['hours'] * 3600:.0f} s at the estimate's speed)")
-    res = tune(problem, max_freq_std=args.max_freq_std, max_distance=args.max_distance,
-               iterations=args.iterations, holdout=hold, start=start)
+    res = not_met(lambda: tune(problem, max_freq_std=args.max_freq_std,
+                               max_distance=args.max_distance, iterations=args.iterations,
+                               holdout=hold, start=start))
     res["numerics"] = study.numerics_info()
     res["data"] = study.summary()
     res["plant"] = cli.plant_dict(study.plant)

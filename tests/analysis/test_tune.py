@@ -267,3 +267,15 @@ def test_cli_reports_bad_input(capsys):
     assert "unknown parameter name" in capsys.readouterr().err
     assert main(["tune", "--days", "0.1", "--max-freq-std", "0.05", "--bounds", "kp=2:5"]) == 2
     assert "bounds exclude the start" in capsys.readouterr().err
+
+
+def test_cli_tune_that_cannot_meet_its_bound_exits_4_with_the_best_found(capsys):
+    rc = main(["tune", "--days", "0.05", "--max-freq-std", "1e-6", "--params", "kp,ki",
+               "--iterations", "2", "--dt", "0.05", "--proxy-days", "all", "--json",
+               "--no-progress"])
+    out = capsys.readouterr()
+    assert rc == 4
+    res = json.loads(out.out)
+    assert res["feasible"] is False and res["best"]["freq_std_hz"] > 1e-6
+    line = out.err.strip()
+    assert "\n" not in line and "not met" in line and "best reachable" in line
