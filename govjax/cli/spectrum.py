@@ -29,12 +29,20 @@ def run(args):
     res = dict(dominant_period_s=period, dominant_frequency_hz=1.0 / period, data=info)
     res["peaks"] = [dict(pk, possible_sampling_artefact=plots.artefact_period(pk["period_s"])
                          is not None) for pk in sp["peaks"]]
+    flagged = plots.artefact_period(period) is not None
+    res["dominant_possible_sampling_artefact"] = flagged
+    grid_peaks = [pk for pk in res["peaks"] if not pk["possible_sampling_artefact"]]
     if args.out:
         plots.spectrum(sp["frequency_hz"], sp["amplitude_hz"], period, args.out,
                        title=info["source"],
                        period=period_text(sp["segment"]["start"], sp["segment"]["duration_s"])
                        + (" (the longest segment)" if study.segmented else ""))
         res["files"] = [args.out]
-    emit(args, res, f"dominant period {period:.1f} s ({1 / period:.4f} Hz)"
-         + (f"; wrote {args.out}" if args.out else ""))
+    text = f"dominant period {period:.1f} s ({1 / period:.4f} Hz)"
+    if flagged:
+        text += (": possibly a sampling artefact of the publisher (whole minutes of resampling "
+                 "or averaging), not the grid"
+                 + (f"; the strongest peak elsewhere is at {grid_peaks[0]['period_s']:.1f} s"
+                    if grid_peaks else ""))
+    emit(args, res, text + (f"; wrote {args.out}" if args.out else ""))
     return res

@@ -124,7 +124,9 @@ def histogram_figure(blocks: dict, signal: str, title: str, unit: str) -> dict:
     return dict(data=data, layout=dict(
         title=dict(text=title, font=dict(size=13)), barmode="group", height=380,
         xaxis=dict(title=dict(text=f"cycle range [{unit}]"), type="category"),
-        yaxis=dict(title=dict(text="cycles (half cycles count 0.5)"), type="log"),
+        # one label per decade: plotly would label the 2x and 5x minor ticks as values too
+        yaxis=dict(title=dict(text="cycles (half cycles count 0.5)"), type="log", dtick=1,
+                   exponentformat="none"),
         legend=dict(orientation="h", yanchor="top", y=-0.25, x=0),
         margin=dict(l=70, r=20, t=50, b=110)))
 

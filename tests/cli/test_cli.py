@@ -72,6 +72,12 @@ def test_reproduce_writes_table_files(capsys, csv_two_hours, tmp_path):
 def test_spectrum_and_trace(capsys, csv_two_hours, tmp_path):
     r = run_json(capsys, ["spectrum", "--data", csv_two_hours, "--out", str(tmp_path / "s.png")])
     assert 50 < r["dominant_period_s"] < 70          # the test signal's 60 s oscillation
+    # a 60 s peak may be the publisher's whole-minute sampling: the text says so, as the plot
+    flagged = r["dominant_possible_sampling_artefact"]
+    assert flagged == (abs(r["dominant_period_s"] - 60.0) <= 0.6)
+    assert main(["spectrum", "--data", csv_two_hours]) == 0
+    text = capsys.readouterr().out
+    assert ("possibly a sampling artefact" in text) == flagged
     r = run_json(capsys, ["trace", "--data", csv_two_hours, "--at", "600", "--duration", "600",
                           "--out", str(tmp_path / "t.png"), "--csv", str(tmp_path / "t.csv")])
     tr = pd.read_csv(tmp_path / "t.csv")
